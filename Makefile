@@ -3,6 +3,8 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+# pytest-xdist workers for the suites: one per core (JOBS=0 runs the tests in one process)
+JOBS   ?= auto
 DECKS  := $(wildcard decks/*.toml)
 SOURCES := $(shell find rotordrop_cli -name '*.py')
 SCENARIOS := $(wildcard decks/scenarios/*.toml)
@@ -26,15 +28,15 @@ install: $(STAMP)  ## create .venv and install rotordrop with its test tools
 run: $(STAMP)  ## run the demo deck (decks/nedo.toml): HDF5 + plots in out/nedo/
 	$(BIN)/rotordrop run decks/nedo.toml --out out/nedo
 
-test: $(STAMP)  ## run the test suite (slow physics checks excluded)
-	$(BIN)/pytest -q
+test: $(STAMP)  ## run the test suite (slow physics checks excluded), one worker per core
+	$(BIN)/pytest -q -n $(JOBS)
 
 test-slow: $(STAMP)  ## run only the slow physics checks (paper drops, convergence; a few minutes)
-	$(BIN)/pytest -q -m slow
+	$(BIN)/pytest -q -n $(JOBS) -m slow
 
 test-all: $(STAMP)  ## the fast suite, then the slow physics checks (what CI runs)
-	$(BIN)/pytest -q
-	$(BIN)/pytest -q -m slow
+	$(BIN)/pytest -q -n $(JOBS)
+	$(BIN)/pytest -q -n $(JOBS) -m slow
 
 test-nojit: $(STAMP)  ## run the suite with numba JIT disabled (pure-Python kernels)
 	NUMBA_DISABLE_JIT=1 $(BIN)/pytest -q
