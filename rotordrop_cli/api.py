@@ -54,6 +54,7 @@ def run(
     *,
     refine: int = 1,
     on_progress: Callable[[str, float, float], None] | None = None,
+    resume: bool = False,
 ) -> RunOutput:
     """Run every analysis of ``deck`` (a loaded deck or a deck file) and write ``path``.
 
@@ -61,6 +62,8 @@ def run(
     per analysis (``out.static``, ``out.critical_speed_map``, ``out.stability``,
     ``out.unbalance_response``, ``out.transient``; None when not run), ``out.history``
     (the transient time history as arrays, read on first use) and ``out.path``.
+    ``resume``: continue from the checkpoint next to ``path`` (README "Checkpoints and
+    resume"; the deck's ``checkpoint_every`` writes them).
     """
     loaded = deck if isinstance(deck, LoadedDeck) else _load_file(deck)
-    return _run(loaded, Path(path), refine=refine, on_progress=on_progress)
+    return _run(loaded, Path(path), refine=refine, on_progress=on_progress, resume=resume)

@@ -141,11 +141,21 @@ def run(
         ),
     ] = None,
     units: Annotated[str, typer.Option("--units", metavar="si|us", help=UNITS_HELP)] = "si",
+    resume: Annotated[
+        bool,
+        typer.Option(
+            "--resume",
+            help="Continue the transient from <out>/<deck>.checkpoint.h5 (deck option "
+            "checkpoint_every), bit-identical to an uninterrupted run; starts from the "
+            "beginning when there is no checkpoint",
+        ),
+    ] = False,
 ) -> None:
     """Run the analyses of a deck; write <out>/<deck>.h5 and PNG plots.
 
     Ctrl-C stops the run: what was computed is kept (status "interrupted"),
-    plots are skipped, exit code 130.
+    plots are skipped, exit code 130. With checkpoint_every in the deck a killed
+    or interrupted run continues from its last checkpoint with --resume.
 
     Example: rotordrop run decks/nedo.toml --out out/nedo --set speed.start=40000rpm
     """
@@ -187,6 +197,8 @@ def run(
                     refine=refine,
                     on_step=progress.step,
                     on_progress=progress.progress,
+                    resume=resume,
+                    on_message=lambda text: _say(err, text),
                 )
             except AnalysisError as exc:
                 raise _fail(f"{deck}: {exc}") from None
@@ -213,7 +225,9 @@ def run(
         _say(out, f"wrote {p}")
     _say(out, progress.wall_line())
     if interrupted:
-        _say(err, f"interrupted (Ctrl-C): results up to then kept in {path}; plots skipped")
+        ckpt = path.with_name(f"{path.stem}.checkpoint.h5")
+        more = f"; --resume continues from {ckpt}" if ckpt.exists() else ""
+        _say(err, f"interrupted (Ctrl-C): results up to then kept in {path}; plots skipped{more}")
         raise typer.Exit(130)
 
 

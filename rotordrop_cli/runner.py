@@ -80,11 +80,29 @@ def solve_unbalance_response(model: RotorModel, options: Any) -> Any:
 
 
 def solve_transient(
-    model: RotorModel, options: Any, history: Any, progress: Any, assessment: Any = None
+    model: RotorModel,
+    options: Any,
+    history: Any,
+    progress: Any,
+    assessment: Any = None,
+    checkpoint: Any = None,
 ) -> Any:
     from rotordrop_cli.analyses.transient import solve_transient as solve
 
-    return solve(model, options, history, progress, assessment)
+    return solve(model, options, history, progress, assessment, checkpoint)
+
+
+def checkpointer(
+    loaded: LoadedDeck, path: Path, refine: int, resume: bool, say: Callable[[str], None]
+) -> Any:
+    """The transient's checkpointer (README "Checkpoints and resume"), None without one;
+    on ``resume`` the checkpoint is loaded and checked here, before any output is written."""
+    opt = loaded.deck.analyses.transient
+    if opt is None or (opt.checkpoint_every is None and not resume):
+        return None
+    from rotordrop_cli.analyses.transient.checkpoint import Checkpointer, identity
+
+    return Checkpointer.for_run(path, identity(loaded.deck, refine), opt, resume, say)
 
 
 def planned_analyses(loaded: LoadedDeck) -> list[str]:
@@ -99,6 +117,8 @@ def run(
     refine: int = 1,
     on_step: Callable[[str], None] | None = None,
     on_progress: Callable[[str, float, float], None] | None = None,
+    resume: bool = False,
+    on_message: Callable[[str], None] | None = None,
 ) -> RunOutput:
     """Compile the model, run every requested analysis, write ``path`` atomically.
 
@@ -107,11 +127,17 @@ def run(
     stops early (diverged, Ctrl-C) sets the file status and keeps its data.
     A model too large for the memory (:func:`~rotordrop_cli.deck.size.size_problem`)
     raises :class:`AnalysisError` before anything is allocated.
+
+    A transient with ``checkpoint_every`` writes checkpoints next to ``path``; ``resume``
+    continues from the last one (a checkpoint of another deck or code version raises
+    :class:`~rotordrop_cli.analyses.transient.checkpoint.CheckpointError`; without one the
+    run starts from the beginning); ``on_message(text)`` tells which.
     """
     deck = loaded.deck
     if (too_large := size_problem(deck, refine)) is not None:
         raise AnalysisError(too_large)
     model = compile_model(deck, refine=refine)
+    ckpt = checkpointer(loaded, Path(path), refine, resume, on_message or (lambda s: None))
     results: dict[str, Any] = {}
     stale: list[Path] = []
 
@@ -144,13 +170,16 @@ def run(
             station_z=model.station_z,
             check=lambda: check_written(f),
         )
+        if ckpt is not None:
+            ckpt.restore_history(hist)
         progress = None
         if on_progress is not None:
 
             def progress(t: float) -> None:
                 on_progress("transient", t, opt.t_end)
 
-        r = solve_transient(model, opt, hist, progress, deck.assessment)
+        extra = {"checkpoint": ckpt} if ckpt is not None else {}
+        r = solve_transient(model, opt, hist, progress, deck.assessment, **extra)
         if r.status != "ok":
             f.attrs["status"] = r.status
             f.attrs["message"] = r.message
@@ -179,4 +208,6 @@ def run(
             check_written(f)
             if f.attrs["status"] != "running":
                 break
+    if ckpt is not None and "transient" in results:
+        ckpt.finish(results["transient"].status)
     return RunOutput(model, results, Path(path), tuple(stale))

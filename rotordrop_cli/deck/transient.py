@@ -179,6 +179,12 @@ class TransientAnalysis(Strict):
     output_stride_after: OutputThinning | None = Field(
         None, description="A larger stride from a time on (long runs, spin-downs)"
     )
+    checkpoint_every: Time | None = Field(
+        None,
+        description="Write a resumable checkpoint every this much simulated time "
+        "(<out>/<deck>.checkpoint.h5; 'rotordrop run --resume' continues from it, "
+        "bit-identical to an uninterrupted run); default: no checkpoints",
+    )
     stop_speed: AngularSpeed | None = Field(
         None,
         description="End the run (status 'ok') when |Omega| falls below this (a spin-down "
@@ -223,6 +229,8 @@ class TransientAnalysis(Strict):
             raise ValueError(f"dt must be > 0 (got {self.dt:g} s)")
         if self.dt > self.t_end:
             raise ValueError(f"dt ({self.dt:g} s) is larger than the run (t_end {self.t_end:g} s)")
+        if self.checkpoint_every is not None and not self.checkpoint_every > 0:
+            raise ValueError(f"checkpoint_every must be > 0 (got {self.checkpoint_every:g} s)")
         if self.stop_speed is not None:
             start = _start_speed(self.speed)
             if not self.stop_speed > 0:

@@ -169,6 +169,34 @@ class HistoryWriter:
         if self.check is not None:
             self.check()
 
+    def channels(self) -> dict[str, h5py.Dataset]:
+        """Every time-dimensioned dataset by name, in a fixed order (checkpoints copy them)."""
+        ds = [self.t, self.speed, self.x, self.v, *self.aux_channels, *self.amb_channels]
+        return {d.name.rsplit("/", 1)[-1]: d for d in ds}
+
+    def rows(self, start: int, stop: int) -> dict[str, np.ndarray]:
+        """Rows ``start:stop`` of every channel, by name (as stored: a checkpoint segment)."""
+        return {name: d[start:stop] for name, d in self.channels().items()}
+
+    def append_rows(self, rows: dict[str, np.ndarray]) -> None:
+        """Append rows given per channel (as :meth:`rows` returns them), e.g. the history
+        of a checkpoint on resume; every channel must be given with the same length."""
+        chans = self.channels()
+        if set(rows) != set(chans):
+            raise ValueError(f"history channels {sorted(rows)} differ from {sorted(chans)}")
+        k = {len(v) for v in rows.values()}
+        if len(k) != 1:
+            raise ValueError("history channels of different lengths")
+        n = k.pop()
+        if n == 0:
+            return
+        for name, d in chans.items():
+            d.resize(self.n + n, axis=0)
+            d[self.n : self.n + n] = rows[name]
+        self.n += n
+        if self.check is not None:
+            self.check()
+
     def tail(self, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The last ``n`` rows of (t, speed, displacement, packed aux)."""
         s = max(0, self.n - n)

@@ -14,6 +14,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -22,6 +23,7 @@ from rotordrop_cli.analyses import AnalysisError
 from rotordrop_cli.analyses.static import static_equilibrium
 from rotordrop_cli.analyses.transient import drop_setup, setup
 from rotordrop_cli.analyses.transient.assess import assessment_fields
+from rotordrop_cli.analyses.transient.checkpoint import Checkpointer
 from rotordrop_cli.analyses.unbalance import synchronous_response
 from rotordrop_cli.deck.assessment import Assessment
 from rotordrop_cli.deck.transient import TransientAnalysis
@@ -76,6 +78,10 @@ class _Run:
     cache: dict = field(default_factory=dict)
     drop: drop_setup.Prepared | None = None  # drop assessment: full-rate statistics
     asmt: Assessment = field(default_factory=Assessment)
+    ckpt: Checkpointer | None = None  # checkpoints (analyses/transient/checkpoint.py)
+    phase_index: int = 0
+    phase_omega: float = 0.0  # speed at the start of the phase (its linear system)
+    e_start: float | None = None
 
     def flush(self) -> None:
         k = int(self.cnt.n_out[0])
@@ -218,12 +224,14 @@ def _advance(
     stride: int,
     depth: int,
     progress: Callable[[float], None] | None,
+    ref: tuple[float, float] | None = None,
 ) -> int:
     """Advance n_steps of dt from grid index k0 (t = t_base + k dt), halving failed steps;
-    return a kernel status code. ``stride`` 0: sub-steps of a halved step (no output rows)."""
+    return a kernel status code. ``stride`` 0: sub-steps of a halved step (no output rows).
+    ``ref``: the factorization speeds to start with (a resumed run), else the state's."""
     opt, cnt = run.opt, run.cnt
     done = 0
-    w_ref, wd_ref = float(st.omega[0]), float(st.omega_dot[0])
+    w_ref, wd_ref = ref if ref is not None else (float(st.omega[0]), float(st.omega_dot[0]))
     base_stride = stride
     while done < n_steps:
         k = min(CHUNK, n_steps - done)
@@ -280,6 +288,8 @@ def _advance(
                 run.flush()
         elif status in (sk.DIVERGED, sk.STOPPED):
             return status
+        if depth == 0 and run.ckpt is not None:  # on the grid, between chunks
+            run.ckpt.after_chunk(run, st, k0 + done, w_ref, wd_ref)
     return sk.DONE
 
 
@@ -314,10 +324,12 @@ def solve_transient(
     history: HistoryWriter | None = None,
     progress: Callable[[float], None] | None = None,
     assessment: Assessment | None = None,
+    checkpoint: Checkpointer | None = None,
 ) -> TransientResult:
     """Run the drop transient; stream histories to ``history``; return headline figures
     and the drop assessment against ``assessment`` (deck ``[assessment]``; default criteria
-    when None)."""
+    when None). ``checkpoint`` writes checkpoints and, holding a saved one, resumes from it
+    (its history already restored into ``history``)."""
     wall = time.perf_counter()
     names = [a.name for a in model.ambs]
     dropped = set(names if opt.drop.ambs == "all" else opt.drop.ambs)
@@ -355,7 +367,7 @@ def solve_transient(
     acc = sk.new_accumulators(sk.dims(n, 0, m, nb, n_axes))
     run = _Run(
         opt, model, aux, s_dofs, speed, loads, _output(model, nb, n_axes, cap), acc,
-        sk.new_counters(), history, ambs, scheme_of(opt),
+        sk.new_counters(), history, ambs, scheme_of(opt), ckpt=checkpoint,
     )  # fmt: skip
 
     n_total = int(round(opt.t_end / opt.dt))
@@ -384,11 +396,15 @@ def solve_transient(
         z_prev, owner_prev = _steady_start(model, st, w0)
     e_start: float | None = None
     k_grid = 0
+    saved = checkpoint.saved if checkpoint is not None else None
     try:
-        for n_steps, active in phases:
-            if n_steps <= 0:
+        for ip, (n_steps, active) in enumerate(phases):
+            resumed = saved is not None and ip == saved.phase
+            if n_steps <= 0 or (saved is not None and ip < saved.phase):
+                k_grid += n_steps
                 continue
-            ls = setup.linear_system(model, active, st.omega[0])
+            w_phase = saved.values["phase_omega"] if resumed else float(st.omega[0])
+            ls = setup.linear_system(model, active, w_phase)
             run.cache.clear()  # factorizations belong to one phase's linear system
             z = np.zeros(ls.amb.n_z)  # carry controller states of AMBs still powered
             for i, owner in enumerate(ls.amb.state_amb):
@@ -408,15 +424,24 @@ def solve_transient(
             table[:, amb_kernel.Z2] = ls.amb.n_z - 2 * n_axes + 2 * np.arange(n_axes) + 1
             run.axes = amb_kernel.AMBAxes(table, run.ambs.axes.events)
             phase = _Phase(active, ls.control, setup.force_loads(loads, ls.pinned, n), en)
-            sup0 = setup.support_tables(model, active, st.omega[0])[0]
+            sup0 = setup.support_tables(model, active, w_phase)[0]
             if len(sup0.w) == 1:
                 phase.constant = (ls, sup0)
-            _consistent_acceleration(run, ls, st, phase, first=e_start is None)
-            if e_start is None:
-                e_start = energy_of(run, st)
+            k_start, ref = k_grid, None
+            if resumed:  # the saved state, counters and factorizations; no new t = 0 row
+                e_start, k_start, ref = checkpoint.restore(  # type: ignore[union-attr]
+                    run, st, partial(_operators, run, phase)
+                )
+                saved = None
+            else:
+                _consistent_acceleration(run, ls, st, phase, first=e_start is None)
+                if e_start is None:
+                    e_start = energy_of(run, st)
+            run.phase_index, run.phase_omega, run.e_start = ip, w_phase, e_start
             status = _advance(
-                run, phase, st, 0.0, opt.dt, k_grid, n_steps, opt.output_stride, 0, progress
-            )
+                run, phase, st, 0.0, opt.dt, k_start, k_grid + n_steps - k_start,
+                opt.output_stride, 0, progress, ref,
+            )  # fmt: skip
             k_grid += n_steps
             z_prev, owner_prev = st.z.copy(), ls.amb.state_amb.copy()
             if status == sk.STOPPED:  # a spin-down reached its stop speed: the run ends here
