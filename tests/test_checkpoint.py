@@ -245,6 +245,16 @@ def test_resume_with_another_deck_is_exit_2(small_checkpoint: tuple[Path, Path])
     assert (out / "tr.checkpoint.h5").exists()  # left for a resume with the right deck
 
 
+def test_resume_with_the_same_values_written_otherwise(small_checkpoint: tuple[Path, Path]) -> None:
+    """The identity is the resolved deck: other units and comments still resume."""
+    deck, out = small_checkpoint
+    text = deck.read_text().replace('t_end = "30 ms"', 't_end = "0.03 s"  # the same')
+    deck.write_text("# a comment\n" + text)
+    code, output = _cli("run", str(deck), "--out", str(out), "--no-plots", "--resume")
+    assert code == 0, output
+    assert f"resuming from {out / 'tr.checkpoint.h5'} at t = 0.002 s" in output
+
+
 def test_resume_with_another_code_version_is_exit_2(
     small_checkpoint: tuple[Path, Path], monkeypatch: pytest.MonkeyPatch
 ) -> None:
