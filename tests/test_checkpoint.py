@@ -272,7 +272,7 @@ def test_resume_with_another_code_version_is_exit_2(
     [
         ("flip", "corrupted: the SHA-256 checksum does not match"),
         ("truncate", "truncated or extended"),
-        ("junk", "not a rotordrop results file"),
+        ("junk", "not a rotordrop checkpoint (no checksum record)"),
         ("segment", "history segment"),
     ],
 )

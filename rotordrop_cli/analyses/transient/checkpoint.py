@@ -160,7 +160,8 @@ def load(path: Path, folder: Path, ident: Identity) -> Saved:
         if not integrity.verify(path):
             raise _bad(path, "not a sealed rotordrop checkpoint")
     except ResultsFileError as exc:
-        raise _bad(path, exc.what) from None
+        what = exc.what.replace("not a rotordrop results file", "not a rotordrop checkpoint")
+        raise _bad(path, what) from None
     try:
         with h5py.File(path, "r") as f:
             a = f.attrs
