@@ -26,6 +26,7 @@ from rotordrop_cli.analyses.transient.checkpoint import CheckpointError
 from rotordrop_cli.cli import app
 from rotordrop_cli.deck import DeckError, load_deck
 from rotordrop_cli.kernels import stepper as sk
+from rotordrop_cli.results.stream import HistoryWriter
 
 ROOT = Path(__file__).resolve().parent.parent
 NEDO = ROOT / "decks" / "nedo.toml"
@@ -138,6 +139,25 @@ def test_small_drop_resumed_in_either_phase(
     out = tmp_path / "run" / "tr.h5"
     saved = _interrupt_and_resume(TR_DROP, out, t_stop, **sets)
     assert saved["phase"] == phase
+    assert_same_results(ref, out)
+
+
+def test_resumed_run_interrupted_again_and_resumed(tmp_path: Path) -> None:
+    """Two interruptions: the second checkpoint is written by the resumed run (its own
+    history segment after the first run's), the second resume continues from it."""
+    sets = {"analyses.transient.checkpoint_every": "10 ms", "analyses.transient.t_end": "60 ms"}
+    loaded = rd.load_deck(TR_DROP, set=sets)
+    ref = tmp_path / "ref" / "tr.h5"
+    assert rd.run(loaded, ref).transient.status == "ok"
+    out = tmp_path / "run" / "tr.h5"
+    assert rd.run(loaded, out, on_progress=_stop_after(0.03)).transient.status == "interrupted"
+    assert _saved(out)["t"] == pytest.approx(0.022)
+    again = rd.run(loaded, out, on_progress=_stop_after(0.045), resume=True)
+    assert again.transient.status == "interrupted"
+    assert _saved(out)["t"] == pytest.approx(0.042)
+    segments = sorted((out.parent / "tr.checkpoint-history").iterdir())
+    assert len(segments) == 2 and segments[0].name.split("-")[2] != segments[1].name.split("-")[2]
+    assert rd.run(loaded, out, resume=True).transient.status == "ok"
     assert_same_results(ref, out)
 
 
@@ -295,6 +315,41 @@ def test_damaged_checkpoint_is_a_located_error(
     code, output = _cli("run", str(deck), "--out", str(out), "--no-plots", "--resume")
     assert code == 2
     _one_line_error(output, str(path), words)
+
+
+def test_orphan_segment_and_stale_temporary_of_a_killed_write_are_ignored(
+    small_checkpoint: tuple[Path, Path],
+) -> None:
+    """A kill between a segment's rename and its checkpoint's leaves an unlisted segment
+    (and maybe a temporary of the dead writer): the resume ignores and removes them."""
+    deck, out = small_checkpoint
+    folder = out / "tr.checkpoint-history"
+    (seg,) = folder.iterdir()
+    (folder / "history-00002-deadbeef.h5").write_bytes(seg.read_bytes()[:1000])
+    (folder / ".history-00003-deadbeef.h5.tmp-999999999").write_bytes(b"partial")
+    code, output = _cli("run", str(deck), "--out", str(out), "--no-plots", "--resume")
+    assert code == 0, output
+    assert "resuming from" in output
+    assert sorted(p.name for p in out.iterdir()) == ["tr.h5"]
+
+
+def test_history_rows_round_trip() -> None:
+    """HistoryWriter.rows / append_rows (results/stream.py) copy every channel exactly."""
+    with h5py.File("mem.h5", "w", driver="core", backing_store=False) as f:
+        a = HistoryWriter(f.create_group("a"), 2, 1, 2)
+        rng = np.random.default_rng(1)
+        a.append(
+            rng.random(5), rng.random(5), rng.random((5, 2, 2)), rng.random((5, 2, 2)),
+            rng.random((5, 1, 8)), rng.random((5, 2, 5)),
+        )  # fmt: skip
+        b = HistoryWriter(f.create_group("b"), 2, 1, 2)
+        b.append_rows(a.rows(0, 2))
+        b.append_rows(a.rows(2, 5))
+        assert b.n == 5
+        for name, d in a.channels().items():
+            assert np.array_equal(d[()], b.channels()[name][()]), name
+        with pytest.raises(ValueError, match="differ"):
+            b.append_rows({"time": np.zeros(1)})
 
 
 def test_resume_without_a_checkpoint_starts_from_the_beginning(tmp_path: Path) -> None:
