@@ -142,6 +142,36 @@ def test_small_drop_resumed_in_either_phase(
     assert_same_results(ref, out)
 
 
+SPEED_TABLE_BEARING = """
+[[bearings]]
+name = "squeeze film"
+station = 3
+speeds = ["0 rpm", "20000 rpm"]
+kxx = ["1e5 N/m", "1e6 N/m"]
+kyy = ["1e5 N/m", "1e6 N/m"]
+cxx = 200.0
+cyy = 200.0
+"""
+
+
+def test_speed_dependent_bearing_on_a_fast_rundown(tmp_path: Path) -> None:
+    """A bearing with a speed table on a 19000 -> 9000 rpm ramp over 60 ms: the linear
+    system is rebuilt at every refactorization (dozens), resumed after the drop."""
+    text = TR_DROP.read_text().replace('t_end = "30 ms"', 't_end = "60 ms"')
+    text = text.replace(
+        'speed = { kind = "constant", speed = "19000 rpm" }',
+        'speed = { kind = "linear", start = "19000 rpm", end = "9000 rpm", duration = "60 ms" }',
+    )
+    deck = tmp_path / "tab.toml"
+    deck.write_text(text + 'checkpoint_every = "10 ms"\n' + SPEED_TABLE_BEARING)
+    ref = tmp_path / "ref" / "tab.h5"
+    assert rd.run(deck, ref).transient.factorizations > 20
+    out = tmp_path / "run" / "tab.h5"
+    saved = _interrupt_and_resume(deck, out, 0.03)
+    assert saved["phase"] == 1 and saved["factorizations"] > 10
+    assert_same_results(ref, out)
+
+
 def test_resumed_run_interrupted_again_and_resumed(tmp_path: Path) -> None:
     """Two interruptions: the second checkpoint is written by the resumed run (its own
     history segment after the first run's), the second resume continues from it."""
