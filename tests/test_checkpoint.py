@@ -172,6 +172,27 @@ def test_speed_dependent_bearing_on_a_fast_rundown(tmp_path: Path) -> None:
     assert_same_results(ref, out)
 
 
+def test_force_current_ambs_with_power_events_around_the_checkpoint(tmp_path: Path) -> None:
+    """Coil currents, the AMB event index and the controller states: one axis loses power
+    before the checkpoint (30 ms), a whole AMB after it (60 ms), a load step at 50 ms."""
+    fc = ROOT / "tests" / "decks" / "fc_rotor.toml"
+    text = fc.read_text().replace('t_end = "0.2 s"', 't_end = "80 ms"')
+    events = (
+        'amb_events = [{ time = "30 ms", amb = "A", action = "power_off", axis = "x" }, '
+        '{ time = "60 ms", amb = "B", action = "power_off" }]\n'
+    )
+    deck = tmp_path / "fc.toml"
+    deck.write_text(text + events + 'checkpoint_every = "20 ms"\n')
+    ref = tmp_path / "ref" / "fc.h5"
+    assert rd.run(deck, ref).transient.status == "ok"
+    out = tmp_path / "run" / "fc.h5"
+    saved = _interrupt_and_resume(deck, out, 0.05)
+    assert saved["t"] == pytest.approx(0.04)
+    assert_same_results(ref, out)
+    with h5py.File(out, "r") as f:  # the AMB channels were among the compared datasets
+        assert "amb_current_1" in f["transient/history"]
+
+
 def test_resumed_run_interrupted_again_and_resumed(tmp_path: Path) -> None:
     """Two interruptions: the second checkpoint is written by the resumed run (its own
     history segment after the first run's), the second resume continues from it."""
