@@ -6,7 +6,8 @@ uniform output grid (t = k dt), the phase change at the drop (the dropped AMBs l
 linear system), refactorization when the spin speed has moved by ``speed_tolerance`` (with
 the bearing and AMB coefficients at the new speed), halving a step whose Newton iteration
 failed (its sub-steps never become output rows), RK4 sub-step counts, streaming output,
-progress, Ctrl-C, divergence and the energy audit's start and end.
+progress, Ctrl-C, divergence, the energy audit's start and end, and the resumable
+checkpoints between chunks (:mod:`.checkpoint`: written and restored there).
 """
 
 from __future__ import annotations
