@@ -29,7 +29,7 @@ from collections.abc import Callable
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from scipy.linalg.lapack import dgbtrf, dgbtrs, dgetrf, dgetrs
+from scipy.linalg.lapack import dgbtrf, dgbtrs, dgetrf, dgetrs, dpbtrf, dpbtrs
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 ARPACK_TOL = 1e-13
@@ -38,7 +38,13 @@ BALANCE_SWEEPS = 40
 
 
 class BandedLU:
-    """LU factors of a sparse square matrix in a bandwidth-reducing (RCM) order."""
+    """Factors of a sparse square matrix in a bandwidth-reducing (RCM) order.
+
+    A symmetric positive definite matrix (a stiffness without controller states) gets a
+    banded Cholesky factorization (dpbtrf: its solve is two band sweeps, about half the
+    time of the LU solve); any other matrix, or a nearly singular one, the banded LU
+    with partial pivoting (dgbtrf).
+    """
 
     def __init__(self, A: sp.spmatrix, order: np.ndarray | None = None):
         A = sp.csr_matrix(A)
@@ -53,15 +59,31 @@ class BandedLU:
         ab = np.zeros((2 * kl + ku + 1, n))
         ab[kl + ku + Ap.row - Ap.col, Ap.col] = Ap.data
         self.kl, self.ku = kl, ku
+        scale = np.abs(Ap.data).max(initial=0.0)
+        self.cholesky: np.ndarray | None = None
+        if kl == ku and abs(A - A.T).max() == 0.0:
+            upper = np.ascontiguousarray(ab[kl : kl + ku + 1])  # rows ku - (i - j) for i <= j
+            c, info = dpbtrf(upper, lower=0, overwrite_ab=1)
+            if info == 0 and (c[ku] ** 2).min(initial=1.0) > 1e-14 * scale:
+                self.cholesky = c
+        if self.cholesky is not None:
+            self.singular = False
+            return
         self.lu, self.piv, info = dgbtrf(ab, kl, ku, overwrite_ab=True)
         diag = np.abs(self.lu[kl + ku])
-        scale = np.abs(Ap.data).max(initial=0.0)
         self.singular = bool(info != 0 or diag.min(initial=1.0) <= 1e-14 * scale)
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         """x with A x = b for a vector or a (n, m) block."""
-        x = np.empty_like(b)
-        x[self.order] = dgbtrs(self.lu, self.kl, self.ku, b[self.order], self.piv)[0]
+        return self.solve_ordered(b[self.order])
+
+    def solve_ordered(self, b_ordered: np.ndarray) -> np.ndarray:
+        """x with A x = b, given b already in the factorization's order (``b[order]``)."""
+        x = np.empty_like(b_ordered)
+        if self.cholesky is not None:
+            x[self.order] = dpbtrs(self.cholesky, b_ordered, lower=0, overwrite_b=1)[0]
+        else:
+            x[self.order] = dgbtrs(self.lu, self.kl, self.ku, b_ordered, self.piv, overwrite_b=1)[0]
         return x
 
 
@@ -71,11 +93,12 @@ def balance(A: sp.spmatrix, sweeps: int = BALANCE_SWEEPS) -> np.ndarray:
     H.setdiag(0.0)
     H = H.tocsr()
     H.eliminate_zeros()
+    Ht = H.T.tocsr()
     d = np.ones(H.shape[0])
     for _ in range(sweeps):
-        B = sp.diags(1.0 / d) @ H @ sp.diags(d)
-        r = np.asarray(B.sum(axis=1)).ravel()
-        c = np.asarray(B.sum(axis=0)).ravel()
+        # row and column sums of D^-1 H D (d holds powers of 2: the scalings are exact)
+        r = (H @ d) / d
+        c = (Ht @ (1.0 / d)) * d
         ok = (r > 0) & (c > 0)
         f = np.ones_like(d)
         f[ok] = 2.0 ** np.round(0.5 * np.log2(r[ok] / c[ok]))
@@ -111,6 +134,23 @@ class StatePencil:
         Kb = sp.bmat([[c(K), self.B], [self.Eq, c(Az)]]) if self.n_z else c(K)
         self.lu = BandedLU(Kb)
         self.scale = scale if scale is not None else self._balance(K, M, Az)
+        # right-hand side of the factored block from x = D v: [-b2 - D b1; b3 - Ev b1],
+        # rows in the factorization's order; D(Omega) = D0 + Omega G enters as R0 + Omega RG
+        n, nz = self.n, self.n_z
+        if nz:
+            R0 = sp.bmat(
+                [[-self.D0, -self.M, None], [-self.Ev, None, sp.identity(nz, format="csr")]],
+                format="csr",
+            )
+        else:
+            R0 = sp.hstack([-self.D0, -self.M], format="csr")
+        RG = sp.hstack([-self.G, sp.csr_matrix((n, n + nz))], format="csr")
+        if nz:
+            RG = sp.vstack([RG, sp.csr_matrix((nz, 2 * n + nz))], format="csr")
+        Dg = sp.diags(self.scale)
+        self._R0 = (R0 @ Dg).tocsr()[self.lu.order]
+        self._RG = (RG @ Dg).tocsr()[self.lu.order]
+        self._inv_scale = 1.0 / self.scale  # powers of 2: exact
 
     def _balance(self, K: np.ndarray, M: np.ndarray, Az: np.ndarray) -> np.ndarray:
         c = sp.csr_matrix
@@ -135,23 +175,18 @@ class StatePencil:
     def operator(self, omega: float) -> Callable[[np.ndarray], np.ndarray]:
         """v -> D^-1 A(omega)^-1 E D v."""
         n, d, lu = self.n, self.scale, self.lu
-        # right-hand side of the factored block from x = D v: [-b2 - D b1; b3 - Ev b1]
-        D = self.D0 + omega * self.G
-        if self.n_z:
-            R = sp.bmat(
-                [
-                    [-D, -self.M, None],
-                    [-self.Ev, None, sp.identity(self.n_z, format="csr")],
-                ],
-                format="csr",
-            )
-        else:
-            R = sp.hstack([-D, -self.M], format="csr")
-        R = R @ sp.diags(d)
+        R = (self._R0 + omega * self._RG) if omega else self._R0
+        inv = self._inv_scale
+        mid = d[:n] * inv[n : 2 * n]
+        N = 2 * n + self.n_z
 
         def matvec(v: np.ndarray) -> np.ndarray:
-            y = lu.solve(R @ v)
-            return np.concatenate([y[:n], d[:n] * v[:n], y[n:]]) / d
+            y = lu.solve_ordered(R @ v)
+            out = np.empty(N)
+            out[:n] = y[:n] * inv[:n]
+            out[n : 2 * n] = v[:n] * mid
+            out[2 * n :] = y[n:] * inv[2 * n :]
+            return out
 
         return matvec
 
