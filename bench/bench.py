@@ -47,6 +47,8 @@ TRAIN = ROOT / "decks" / "train6.toml"
 SPINDOWN = ROOT / "decks" / "scenarios" / "nedo_spindown.toml"
 REFINE_800 = 8  # NEDO refined: 804 DOF
 SLOWER = 1.25  # a ratio above this is flagged
+#: tasks renamed since an older JSON (old name -> new name), still compared
+RENAMED = {"nedo_refined_stability": "nedo_refined_campbell"}
 
 
 def _load() -> float:
@@ -210,7 +212,7 @@ def eigen_tasks(repeat: int) -> list[dict[str, Any]]:
     cpu, wall, res = timed(lambda: solve_stability(fine, st), repeat)
     out.append(
         record(
-            "nedo_refined_stability",
+            "nedo_refined_campbell",
             fine.n_dof,
             cpu,
             wall,
@@ -230,11 +232,18 @@ def _cli() -> list[str]:
 
 
 def _child(args: list[str], repeat: int) -> tuple[float, float]:
+    """Median CPU and wall seconds of ``repeat`` runs of ``args`` after one warm-up run.
+
+    The children may write bytecode (``PYTHONDONTWRITEBYTECODE`` is dropped), as an
+    installed package has it: the warm-up run writes it, the timed runs read it.
+    """
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    subprocess.run(args, capture_output=True, check=True, env=env)
     cpu, wall = [], []
     for _ in range(repeat):
         r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         w0 = time.perf_counter()
-        subprocess.run(args, capture_output=True, check=True)
+        subprocess.run(args, capture_output=True, check=True, env=env)
         wall.append(time.perf_counter() - w0)
         r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
         cpu.append(r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime)
@@ -243,6 +252,17 @@ def _child(args: list[str], repeat: int) -> tuple[float, float]:
 
 def startup(repeat: int) -> list[dict[str, Any]]:
     out = []
+    # the floor of every command: the interpreter, then pydantic building the deck models
+    for task, code, note in (
+        ("startup_python", "pass", "python -c pass (interpreter and site)"),
+        (
+            "startup_deck_models",
+            "import rotordrop_cli.deck.loader",
+            "import of the deck loader: pydantic builds the deck models",
+        ),
+    ):
+        cpu, wall = _child([sys.executable, "-c", code], repeat)
+        out.append(record(task, None, cpu, wall, note=note))
     cpu, wall = _child([*_cli(), "validate", str(NEDO)], repeat)
     out.append(record("startup_validate", None, cpu, wall, note="rotordrop validate nedo.toml"))
     data = tomllib.loads(NEDO.read_text())
@@ -338,7 +358,7 @@ def previous(exclude: Path) -> Path | None:
 
 
 def compare(new: dict[str, Any], old: dict[str, Any], name: str) -> None:
-    before = {r["task"]: r for r in old["records"]}
+    before = {RENAMED.get(r["task"], r["task"]): r for r in old["records"]}
     print(f"\ncompared with {name} (ratio new/old of the time; > 1 slower, '!' above {SLOWER}):")
     for r in new["records"]:
         o = before.get(r["task"])

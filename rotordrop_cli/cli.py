@@ -1,27 +1,20 @@
 """The ``rotordrop`` command line. Only this module touches typer and paths given by users."""
 
-from __future__ import annotations
-
 import errno
 import os
+import sys
 import tempfile
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
-from rich.console import Console
-from rich.markup import escape
-from rich.progress import (
-    BarColumn,
-    Progress,
-    TextColumn,
-    TimeElapsedColumn,
-    TimeRemainingColumn,
-)
 
 from rotordrop_cli import __version__
 from rotordrop_cli.analyses import AnalysisError
 from rotordrop_cli.deck.loader import DeckError, load_deck
+
+if TYPE_CHECKING:
+    from rich.console import Console
 
 app = typer.Typer(
     help="rotordrop: rotordynamics and auxiliary-bearing drop simulation for AMB machinery.\n\n"
@@ -31,8 +24,29 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
     rich_markup_mode=None,  # plain click help: flags shown as flags, no boxes to wrap
 )
-err = Console(stderr=True, soft_wrap=True)
-out = Console(soft_wrap=True)
+
+
+class _Stream:
+    """stdout or stderr; its Rich console is made on first use (``validate`` never loads Rich)."""
+
+    def __init__(self, stderr: bool = False):
+        self.stderr = stderr
+        self._rich: Console | None = None
+
+    @property
+    def rich(self) -> "Console":
+        if self._rich is None:
+            from rich.console import Console
+
+            self._rich = Console(stderr=self.stderr, soft_wrap=True)
+        return self._rich
+
+    def print(self, *objects: Any, **options: Any) -> None:
+        self.rich.print(*objects, **options)
+
+
+err = _Stream(stderr=True)
+out = _Stream()
 
 EXIT_INPUT = 2
 
@@ -68,9 +82,16 @@ def _fail(message: str) -> typer.Exit:
     return typer.Exit(EXIT_INPUT)
 
 
-def _say(console: Console, text: str) -> None:
-    """Print user-derived text as it is (no Rich markup, no highlighting, no hard wrap)."""
-    console.print(text, markup=False, highlight=False, soft_wrap=True)
+def _say(stream: _Stream, text: str) -> None:
+    """Print user-derived text as it is (no Rich markup, emoji codes, highlighting or wrap).
+
+    Plain ``print`` unless the stream's Rich console exists (a progress display may be
+    live on it: Rich prints above it).
+    """
+    if stream._rich is None:
+        print(text, file=sys.stderr if stream.stderr else sys.stdout, flush=True)
+    else:
+        stream.rich.print(text, markup=False, emoji=False, highlight=False, soft_wrap=True)
 
 
 def _writable_folder(folder: Path, option: str = "--out") -> None:
@@ -150,24 +171,25 @@ def run(
     Example: rotordrop run decks/nedo.toml --out out/nedo --set speed.start=40000rpm
     """
     from rotordrop_cli import runner
-    from rotordrop_cli.cli_progress import RunProgress
+    from rotordrop_cli.cli_progress import RunProgress, is_terminal
     from rotordrop_cli.deck.size import size_problem
     from rotordrop_cli.results.errors import ResultsWriteError
-    from rotordrop_cli.sweep.params import SweepError
 
     no_plots = not plots
     system = _units(units)
     try:
-        if sets:
+        if sets:  # the sweep package is imported only for --set
+            from rotordrop_cli.sweep.params import SweepError
             from rotordrop_cli.sweep.plan import load_with_sets
 
-            loaded = load_with_sets(deck, sets)
+            try:
+                loaded = load_with_sets(deck, sets)
+            except SweepError as exc:  # a bad --set
+                raise _fail(f"{deck}: {exc}") from None
         else:
             loaded = load_deck(deck)
     except DeckError as exc:
         raise _fail(str(exc)) from None
-    except SweepError as exc:  # a bad --set
-        raise _fail(f"{deck}: {exc}") from None
     if refine < 1:
         raise _fail("--refine must be >= 1")
     if (why := size_problem(loaded.deck, refine)) is not None:
@@ -178,7 +200,9 @@ def run(
     steps = runner.planned_analyses(loaded)
     written = [path]
     try:
-        with RunProgress(err, 1 + len(steps) + (0 if no_plots else 1)) as progress:
+        # a Rich bar in a terminal; plain lines (and no Rich import) elsewhere
+        console = err.rich if is_terminal(sys.stderr) else None
+        with RunProgress(console, 1 + len(steps) + (0 if no_plots else 1)) as progress:
             progress.step("model")
             try:
                 result = runner.run(
@@ -432,6 +456,15 @@ def sweep(
 
     Example: rotordrop sweep decks/nedo.toml --set speed.start=10000:50000:21rpm --workers 2
     """
+    from rich.markup import escape
+    from rich.progress import (
+        BarColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
     from rotordrop_cli.sweep import (
         SweepError,
         build_table,
@@ -464,7 +497,7 @@ def sweep(
         TextColumn("{task.completed}/{task.total} cases"),
         TimeElapsedColumn(),
         TimeRemainingColumn(),
-        console=err,
+        console=err.rich,
         transient=True,
     ) as progress:
         task = progress.add_task("starting", total=None)

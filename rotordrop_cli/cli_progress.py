@@ -9,11 +9,13 @@ Both keep the wall time of each analysis for the final line of ``run``.
 from __future__ import annotations
 
 import os
+import sys
 import time
 from types import TracebackType
-from typing import Any
+from typing import TYPE_CHECKING, Any, TextIO
 
-from rich.console import Console
+if TYPE_CHECKING:  # Rich is imported only for a live bar (start-up of runs in CI and scripts)
+    from rich.console import Console
 
 INTERVAL_ENV = "ROTORDROP_PROGRESS_INTERVAL"
 DEFAULT_INTERVAL = 10.0
@@ -28,6 +30,24 @@ def progress_interval() -> float:
     return value if value > 0 and value == value else DEFAULT_INTERVAL
 
 
+def is_terminal(stream: TextIO) -> bool:
+    """Rich's ``Console.is_terminal`` without importing Rich.
+
+    ``TTY_COMPATIBLE`` = 0 / 1 decides, then ``FORCE_COLOR`` (set and not empty: a
+    terminal), then ``stream.isatty()``.
+    """
+    tty = os.environ.get("TTY_COMPATIBLE", "")
+    if tty in ("0", "1"):
+        return tty == "1"
+    force = os.environ.get("FORCE_COLOR")
+    if force is not None:
+        return force != ""
+    try:
+        return bool(stream.isatty())
+    except (AttributeError, ValueError):  # no isatty, or a closed file
+        return False
+
+
 def _duration(seconds: float) -> str:
     if seconds < 60:
         return f"{seconds:.1f} s"
@@ -37,11 +57,16 @@ def _duration(seconds: float) -> str:
 
 
 class RunProgress:
-    """Steps (analyses, plots) and the simulated-time progress of long ones."""
+    """Steps (analyses, plots) and the simulated-time progress of long ones.
 
-    def __init__(self, console: Console, n_steps: int, plain: bool | None = None):
+    ``console`` None: plain lines on stderr (a Rich bar needs a console).
+    """
+
+    def __init__(self, console: Console | None, n_steps: int, plain: bool | None = None):
         self.console = console
-        self.plain = not console.is_terminal if plain is None else plain
+        if plain is None:
+            plain = console is None or not console.is_terminal
+        self.plain = plain or console is None
         self.n_steps = n_steps
         self.interval = progress_interval()
         self.t0 = time.monotonic()
@@ -88,10 +113,11 @@ class RunProgress:
             self._rich.__exit__(exc_type, exc, tb)
 
     def _line(self, text: str) -> None:
-        wall = time.monotonic() - self.t0
-        self.console.print(
-            f"[{_duration(wall):>8}] {text}", markup=False, highlight=False, soft_wrap=True
-        )
+        line = f"[{_duration(time.monotonic() - self.t0):>8}] {text}"
+        if self.console is None:
+            print(line, file=sys.stderr, flush=True)
+        else:
+            self.console.print(line, markup=False, emoji=False, highlight=False, soft_wrap=True)
 
     def _close_step(self) -> None:
         if self._current is not None:

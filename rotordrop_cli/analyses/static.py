@@ -9,7 +9,6 @@ is the preload the AMB bias must supply (paper "Preload", Fig. 2).
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg as sla
 
 from rotordrop_cli.analyses import AnalysisError
 from rotordrop_cli.deck.schema import StaticAnalysis
@@ -77,7 +76,7 @@ def static_equilibrium(
             "or list analyses.static.constrain_stations"
         )
     q = np.zeros(d.n_dof)
-    q[free] = sla.solve(Kff, F[free], assume_a="sym" if np.allclose(Kff, Kff.T) else "gen")
+    q[free] = np.linalg.solve(Kff, F[free])  # LAPACK gesv: no scipy import at start-up
 
     reactions = np.zeros((len(names), 2))
     residual = K @ q - F  # = support forces on the rotor at pinned DOFs

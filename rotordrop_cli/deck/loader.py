@@ -7,11 +7,11 @@ import hashlib
 import re
 import tomllib
 from dataclasses import dataclass
+from functools import cache
 from pathlib import Path
 from typing import Any
 
 import tomli_w
-import yaml
 from pydantic import ValidationError
 
 from rotordrop_cli.deck.schema import Deck
@@ -107,22 +107,33 @@ class LoadedDeck:
     sha256: str
 
 
-class _YamlLoader(yaml.SafeLoader):
-    """Safe YAML (no Python tags) that refuses duplicate keys instead of keeping the last."""
+@cache
+def _yaml_loader() -> type:
+    """Safe YAML (no Python tags) that refuses duplicate keys instead of keeping the last.
 
-    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
-        seen: set[str] = set()
-        for key_node, _ in node.value:
-            if isinstance(key_node, yaml.ScalarNode) and key_node.tag != "tag:yaml.org,2002:merge":
-                if key_node.value in seen:
-                    raise yaml.constructor.ConstructorError(
-                        "while reading a table",
-                        node.start_mark,
-                        f"duplicate key {_cut(repr(key_node.value), 60)}",
-                        key_node.start_mark,
-                    )
-                seen.add(key_node.value)
-        return super().construct_mapping(node, deep=deep)
+    Made on first use: PyYAML is imported only for YAML decks (start-up of TOML runs).
+    """
+    import yaml
+
+    class _YamlLoader(yaml.SafeLoader):
+        def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+            seen: set[str] = set()
+            for key_node, _ in node.value:
+                if (
+                    isinstance(key_node, yaml.ScalarNode)
+                    and key_node.tag != "tag:yaml.org,2002:merge"
+                ):
+                    if key_node.value in seen:
+                        raise yaml.constructor.ConstructorError(
+                            "while reading a table",
+                            node.start_mark,
+                            f"duplicate key {_cut(repr(key_node.value), 60)}",
+                            key_node.start_mark,
+                        )
+                    seen.add(key_node.value)
+            return super().construct_mapping(node, deep=deep)
+
+    return _YamlLoader
 
 
 _PLAIN = (str, int, float, bool, datetime.date, datetime.time)  # datetime is a date
@@ -196,12 +207,17 @@ def _decode(raw: bytes, source: str) -> str:
 def _parse_text(text: str, fmt: str, source: str) -> dict[str, Any]:
     if len(text) > MAX_DECK_BYTES:
         raise DeckError(source, [("", f"the deck is larger than {MAX_DECK_BYTES} bytes")])
+    if fmt == "toml":
+        syntax_error: type[Exception] = tomllib.TOMLDecodeError
+    else:
+        import yaml
+
+        syntax_error = yaml.YAMLError
     try:
-        data: Any = tomllib.loads(text) if fmt == "toml" else yaml.load(text, _YamlLoader)
-    except tomllib.TOMLDecodeError as exc:
-        raise DeckError(source, [("", f"TOML syntax error: {exc}")]) from None
-    except yaml.YAMLError as exc:
-        raise DeckError(source, [("", f"YAML syntax error: {exc}")]) from None
+        data: Any = tomllib.loads(text) if fmt == "toml" else yaml.load(text, _yaml_loader())
+    except syntax_error as exc:
+        kind = "TOML" if fmt == "toml" else "YAML"
+        raise DeckError(source, [("", f"{kind} syntax error: {exc}")]) from None
     except RecursionError:
         raise DeckError(source, [("", f"nested more than {MAX_DEPTH} levels deep")]) from None
     except ValueError as exc:  # e.g. integers over 4300 digits

@@ -16,7 +16,6 @@ from matplotlib.font_manager import FontProperties
 from matplotlib.text import Annotation, Text
 from matplotlib.textpath import TextToPath
 from matplotlib.transforms import Bbox
-from scipy.interpolate import CubicSpline
 
 from rotordrop_cli.results.atomic import atomic_output
 from rotordrop_cli.results.units_out import UnitSystem, label, show
@@ -153,6 +152,31 @@ def stagger(xs: Sequence[float], widths: Sequence[float]) -> list[int]:
     return out
 
 
+def natural_spline(x: np.ndarray, y: np.ndarray, xf: np.ndarray) -> np.ndarray:
+    """Natural cubic spline through (x, y) (x increasing, >= 3 points) evaluated at ``xf``.
+
+    Zero second derivative at both ends; the interior second derivatives m solve
+    h_(i-1) m_(i-1) + 2 (h_(i-1) + h_i) m_i + h_i m_(i+1) = 6 (d_i - d_(i-1)), d_i the
+    slope of interval i (the spline of ``scipy.interpolate.CubicSpline(bc_type="natural")``,
+    without importing scipy for a plot).
+    """
+    x, y, xf = (np.asarray(a, dtype=float) for a in (x, y, xf))
+    h = np.diff(x)
+    d = np.diff(y) / h
+    n = len(x)
+    m = np.zeros(n)
+    if n > 2:
+        T = np.diag(2.0 * (h[:-1] + h[1:])) + np.diag(h[1:-1], 1) + np.diag(h[1:-1], -1)
+        m[1:-1] = np.linalg.solve(T, 6.0 * np.diff(d))
+    i = np.clip(np.searchsorted(x, xf, side="right") - 1, 0, n - 2)
+    a, b, hi = xf - x[i], x[i + 1] - xf, h[i]
+    return (
+        (m[i] * b**3 + m[i + 1] * a**3) / (6.0 * hi)
+        + (y[i] / hi - m[i] * hi / 6.0) * b
+        + (y[i + 1] / hi - m[i + 1] * hi / 6.0) * a
+    )
+
+
 def smooth_curve(z: np.ndarray, y: np.ndarray, per_node: int = 30) -> tuple[np.ndarray, np.ndarray]:
     """Natural cubic spline through nodal values, for drawing a beam deflection line.
 
@@ -166,7 +190,7 @@ def smooth_curve(z: np.ndarray, y: np.ndarray, per_node: int = 30) -> tuple[np.n
         if len(zr) >= 3:
             zf = np.linspace(zr[0], zr[-1], per_node * len(zr))
             zs.append(zf)
-            ys.append(CubicSpline(zr, yr, bc_type="natural")(zf))
+            ys.append(natural_spline(zr, yr, zf))
         else:
             zs.append(zr)
             ys.append(yr)
