@@ -54,8 +54,10 @@ from rotordrop_cli.results.types import StabilityResult
 
 #: state size above which "auto" uses shift-invert Arnoldi for the lowest modes
 ARNOLDI_MIN_STATES = 160
-#: above this state size Arnoldi works on the sparse pencil, below on the dense state matrix
-SPARSE_MIN_STATES = 600
+#: above this state size Arnoldi works on the sparse pencil (factored once), below on the
+#: dense state matrix (one O(N^3) LU per speed): measured crossover 208 states dense faster
+#: (0.48 vs 0.67 s, 51 speeds), 408 and 552 states the pencil (0.83 vs 0.95 s, 0.84 vs 1.60 s)
+SPARSE_MIN_STATES = 400
 #: an eigenvalue with Re s > STABLE_TOL |s| is unstable (round-off leaves undamped modes at ~0)
 STABLE_TOL = 1e-8
 WHIRL_PLANAR = 0.02  # |whirl ratio| below this: planar (straight-line) whirl
