@@ -52,6 +52,7 @@ class BandedLU:
             pattern = (abs(A) + abs(A.T)).tocsr()
             order = reverse_cuthill_mckee(pattern, symmetric_mode=True)
         self.order = np.asarray(order)
+        self._unorder = np.argsort(self.order)
         Ap = A[self.order][:, self.order].tocoo()
         n = A.shape[0]
         kl = int(max(0, (Ap.row - Ap.col).max(initial=0)))
@@ -79,12 +80,11 @@ class BandedLU:
 
     def solve_ordered(self, b_ordered: np.ndarray) -> np.ndarray:
         """x with A x = b, given b already in the factorization's order (``b[order]``)."""
-        x = np.empty_like(b_ordered)
         if self.cholesky is not None:
-            x[self.order] = dpbtrs(self.cholesky, b_ordered, lower=0, overwrite_b=1)[0]
+            x = dpbtrs(self.cholesky, b_ordered, lower=0, overwrite_b=1)[0]
         else:
-            x[self.order] = dgbtrs(self.lu, self.kl, self.ku, b_ordered, self.piv, overwrite_b=1)[0]
-        return x
+            x = dgbtrs(self.lu, self.kl, self.ku, b_ordered, self.piv, overwrite_b=1)[0]
+        return x[self._unorder]  # a gather (faster than scattering into x[order])
 
 
 def balance(A: sp.spmatrix, sweeps: int = BALANCE_SWEEPS) -> np.ndarray:
@@ -202,7 +202,9 @@ class StatePencil:
         if self.singular or k >= N - 1:
             return None
         op = spla.LinearOperator((N, N), matvec=self.operator(omega), dtype=float)
-        ncv = min(N - 1, max(k + k // 2 + 2, 20))
+        # 2k Arnoldi vectors: fewer restarts than 1.5k + 2 (about 2900 instead of 3400-4100
+        # operator applications for a 51-speed NEDO Campbell at 104-804 DOF)
+        ncv = min(N - 1, max(2 * k, 20))
         start = np.ones(N) if v0 is None else v0 / self.scale
         try:
             mu, U = spla.eigs(op, k=k, which="LM", ncv=ncv, tol=ARPACK_TOL, v0=start)
