@@ -89,10 +89,11 @@ class BandedLU:
 
 def balance(A: sp.spmatrix, sweeps: int = BALANCE_SWEEPS) -> np.ndarray:
     """Diagonal d (powers of 2) with off-diagonal row and column 1-norms of D^-1 |A| D equal."""
-    H = abs(sp.csr_matrix(A)).tolil()
-    H.setdiag(0.0)
-    H = H.tocsr()
+    H = abs(sp.csr_matrix(A)).tocoo()
+    off = H.row != H.col
+    H = sp.csr_matrix((H.data[off], (H.row[off], H.col[off])), shape=H.shape)
     H.eliminate_zeros()
+    H.sort_indices()
     Ht = H.T.tocsr()
     d = np.ones(H.shape[0])
     for _ in range(sweeps):
@@ -129,11 +130,12 @@ class StatePencil:
     ):
         self.n, self.n_z = K.shape[0], Az.shape[0]
         c = sp.csr_matrix
+        Ks = c(K)
         self.D0, self.G, self.M = c(D0), c(G), c(M)
         self.B, self.Eq, self.Ev = c(B), c(Eq), c(Ev)
-        Kb = sp.bmat([[c(K), self.B], [self.Eq, c(Az)]]) if self.n_z else c(K)
+        Kb = sp.bmat([[Ks, self.B], [self.Eq, c(Az)]]) if self.n_z else Ks
         self.lu = BandedLU(Kb)
-        self.scale = scale if scale is not None else self._balance(K, M, Az)
+        self.scale = scale if scale is not None else self._balance(Ks, self.M, Az)
         # right-hand side of the factored block from x = D v: [-b2 - D b1; b3 - Ev b1],
         # rows in the factorization's order; D(Omega) = D0 + Omega G enters as R0 + Omega RG
         n, nz = self.n, self.n_z
@@ -152,16 +154,17 @@ class StatePencil:
         self._RG = (RG @ Dg).tocsr()[self.lu.order]
         self._inv_scale = 1.0 / self.scale  # powers of 2: exact
 
-    def _balance(self, K: np.ndarray, M: np.ndarray, Az: np.ndarray) -> np.ndarray:
+    def _balance(self, K: sp.csr_matrix, M: sp.csr_matrix, Az: np.ndarray) -> np.ndarray:
         c = sp.csr_matrix
         # balancing of the state matrix [[0, I, 0], [-M_l^-1 K, -M_l^-1 D, -M_l^-1 B], ...]
-        ml = 1.0 / np.where(np.diag(M) > 0, np.diag(M), 1.0)
+        m = M.diagonal()
+        ml = 1.0 / np.where(m > 0, m, 1.0)
         Ml = sp.diags(ml)
         eye = sp.identity(self.n, format="csr")
         Az_ = c(Az) if self.n_z else None
         rows = [
             [None, eye, None],
-            [-(Ml @ c(K)), -(Ml @ self.D0), -(Ml @ self.B) if self.n_z else None],
+            [-(Ml @ K), -(Ml @ self.D0), -(Ml @ self.B) if self.n_z else None],
             [self.Eq, self.Ev, Az_] if self.n_z else [None, None, None],
         ]
         if not self.n_z:
