@@ -80,3 +80,58 @@ def test_support_table_is_np_interp_and_its_change_goes_to_the_rhs() -> None:
     ref = -((Kw - sup.K_ref) @ q[d] + (Cw - sup.C_ref) @ v[d])
     np.testing.assert_allclose(out[d], ref, rtol=1e-13)
     assert out[0] == out[2] == out[4] == 0.0
+
+
+def _banded(n: int, w: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """A band matrix of half width w in a scrambled order, and that order's inverse."""
+    rng = np.random.default_rng(seed)
+    A = np.zeros((n, n))
+    for i in range(n):
+        for j in range(max(0, i - w), min(n, i + w + 1)):
+            A[i, j] = rng.normal() * (rng.random() < 0.7)
+    A += 10 * np.eye(n)
+    p = rng.permutation(n)
+    return A[np.ix_(p, p)], np.argsort(p)
+
+
+@pytest.mark.parametrize(("n", "w"), [(1, 0), (6, 1), (50, 4), (104, 7)])
+def test_band_matrices_product_in_the_band_order(n: int, w: int) -> None:
+    """Diagonal storage in the order perm: the fused product equals P (A x + B y + C z)."""
+    mats = [_banded(n, w, s)[0] for s in (1, 1, 1)]
+    rng = np.random.default_rng(5)
+    mats = [A * rng.normal(size=A.shape) for A in mats]  # same pattern, other values
+    perm = la.bandwidth_order(sum(np.abs(A) for A in mats))
+    wb = la.half_bandwidth(sum(np.abs(A) for A in mats), perm)
+    bm = la.band_matrices(mats, perm, wb)
+    x, y, z = rng.normal(size=(3, n))
+    out = np.ones(n)
+    la.band3_matvec_add(bm, x[perm], y[perm], z[perm], True, out)
+    ref = mats[0] @ x + mats[1] @ y + mats[2] @ z
+    np.testing.assert_allclose(out, 1 + ref[perm], rtol=1e-12, atol=1e-12)
+    out = np.zeros(n)
+    la.band3_matvec_add(bm, x[perm], y[perm], z[perm], False, out)
+    np.testing.assert_allclose(out, (mats[0] @ x + mats[1] @ y)[perm], rtol=1e-12, atol=1e-12)
+    if n > 2:  # a full matrix does not fit a narrower band
+        with pytest.raises(ValueError):
+            la.band_matrices([np.ones((n, n))], np.arange(n), n - 2)
+
+
+@pytest.mark.parametrize(("n", "w"), [(1, 0), (6, 1), (50, 4), (104, 7)])
+def test_band_factor_from_diagonals_and_unit_solves(n: int, w: int) -> None:
+    """The LU built from diagonal storage solves like NumPy; unit solves are columns of A^-1."""
+    A, _ = _banded(n, w, n + 7)
+    perm = la.bandwidth_order(A) if n > 1 else np.arange(n, dtype=np.int64)
+    wb = la.half_bandwidth(A != 0, perm)
+    band = la.band_factor_diagonals(la.band_matrices([A], perm, wb).d[0], perm)
+    ref = la.band_factor(A, perm, wb)
+    np.testing.assert_array_equal(band.lu, ref.lu)
+    b = np.random.default_rng(2).normal(size=n)
+    x = np.empty(n)
+    la.band_solve(band, b, x, np.empty(n))
+    np.testing.assert_allclose(x, np.linalg.solve(A, b), rtol=0, atol=1e-13)
+    dofs = np.array(sorted({0, n // 2, n - 1}), dtype=np.int64)
+    H = np.empty((len(dofs), n))
+    la.band_unit_solves(band, dofs, H, np.empty(n))
+    np.testing.assert_allclose(H, np.linalg.inv(A)[:, dofs].T, rtol=0, atol=1e-13)
+    with pytest.raises(ArithmeticError):
+        la.band_factor_diagonals(np.zeros((1, 2)), np.arange(2))

@@ -69,13 +69,12 @@ def energy_step(
     """Add the work of every force over the step from state ``bk`` to ``st``."""
     n = st.q.shape[0]
     dq = wk.load0
-    for i in range(n):
-        dq[i] = st.q[i] - bk.q[i]
     w0, w1 = bk.omega[0], st.omega[0]
     wd0, wd1 = bk.omega_dot[0], st.omega_dot[0]
     t0, t1 = bk.t[0], st.t[0]
     xm = wk.vp  # mean structural-damping and gyroscopic arguments over the step
     for i in range(n):
+        dq[i] = st.q[i] - bk.q[i]
         wk.vp[i] = 0.5 * (bk.v[i] + st.v[i])
         wk.tmp[i] = 0.5 * (w0 * bk.v[i] + w1 * st.v[i] + wd0 * bk.q[i] + wd1 * st.q[i])
     if en.Cs.indices.shape[0] > 0:

@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+from numba import uint64
 
 from rotordrop_cli.kernels.jit import kernel
 
@@ -34,7 +35,9 @@ class CSR3(NamedTuple):
 
 
 class Band(NamedTuple):
-    """LU factors of P A P^T in band storage ``lu[i, j - i + w] = (L\\U)[i, j]``.
+    """LU factors of P A P^T in band storage ``lu[i, j - i + w] = (L\\U)[i, j]``; the rows
+    of U are scaled by 1 / U[i, i] (a unit upper factor: one fused multiply-add per term
+    on the back substitution's dependency chain).
 
     ``perm[i]`` is the original index of permuted row i.
     """
@@ -42,6 +45,18 @@ class Band(NamedTuple):
     lu: np.ndarray  # (n, 2 w + 1)
     perm: np.ndarray  # (n,) int64
     inv_diag: np.ndarray  # (n,) 1 / U[i, i]
+
+
+class BandMatrices(NamedTuple):
+    """Square matrices on one band, in the order of a :class:`Band` (``perm``), stored by
+    diagonals: ``d[k, w + o, i] = (P A_k P^T)[i, i + o]`` (zero outside the matrix).
+
+    A product is 2 w + 1 passes of contiguous multiply-adds (vectorized, no index
+    arrays); ``diags`` lists the diagonals that are not zero in every matrix.
+    """
+
+    d: np.ndarray  # (n_mat, 2 w + 1, n)
+    diags: np.ndarray  # (n_used,) int64 offsets o + w of the used diagonals
 
 
 def csr(A: np.ndarray) -> CSR:
@@ -107,6 +122,54 @@ def csr_form(A: CSR, y: np.ndarray, x: np.ndarray) -> float:
     return s
 
 
+def band_matrices(mats: list[np.ndarray], perm: np.ndarray, w: int) -> BandMatrices:
+    """Diagonal storage of ``mats`` in the order ``perm`` (half bandwidth at most w)."""
+    n = len(perm)
+    d = np.zeros((len(mats), 2 * w + 1, n))
+    for k, A in enumerate(mats):
+        Ap = np.asarray(A, dtype=float)[np.ix_(perm, perm)]
+        rows, cols = np.nonzero(Ap)
+        off = cols - rows
+        if len(off) and np.abs(off).max() > w:
+            raise ValueError("band_matrices: a matrix is wider than the band")
+        d[k, off + w, rows] = Ap[rows, cols]
+    used = np.flatnonzero(np.abs(d).sum(axis=(0, 2)) > 0).astype(np.int64)
+    return BandMatrices(d, used)
+
+
+def half_bandwidth(pattern: np.ndarray, perm: np.ndarray) -> int:
+    rows, cols = np.nonzero(np.asarray(pattern)[np.ix_(perm, perm)])
+    return int(np.abs(rows - cols).max()) if len(rows) else 0
+
+
+@kernel
+def band3_matvec_add(
+    A: BandMatrices, x: np.ndarray, y: np.ndarray, z: np.ndarray, with_c: bool, out: np.ndarray
+) -> None:
+    """out += A_0 x + A_1 y (+ A_2 z), every vector in the band order (diagonal passes).
+
+    Each pass works on slices with an unsigned counter: no negative-index wraparound
+    test, so the loop vectorizes.
+    """
+    d = A.d
+    n = out.shape[0]
+    w = (d.shape[1] - 1) // 2
+    for k in range(A.diags.shape[0]):
+        c = A.diags[k]
+        o = c - w
+        lo, hi = max(0, -o), min(n, n - o)
+        m = uint64(hi - lo)
+        xs, ys, os = x[lo + o : hi + o], y[lo + o : hi + o], out[lo:hi]
+        a0, a1 = d[0, c, lo:hi], d[1, c, lo:hi]
+        if with_c:
+            zs, a2 = z[lo + o : hi + o], d[2, c, lo:hi]
+            for i in range(m):
+                os[i] += a0[i] * xs[i] + a1[i] * ys[i] + a2[i] * zs[i]
+        else:
+            for i in range(m):
+                os[i] += a0[i] * xs[i] + a1[i] * ys[i]
+
+
 def bandwidth_order(A: np.ndarray) -> np.ndarray:
     """Reverse Cuthill-McKee order of the pattern of A + A^T (bandwidth-minimizing)."""
     from scipy.sparse import csr_matrix
@@ -116,17 +179,24 @@ def bandwidth_order(A: np.ndarray) -> np.ndarray:
     return np.asarray(reverse_cuthill_mckee(pattern, symmetric_mode=True), dtype=np.int64)
 
 
-def band_factor(A: np.ndarray) -> Band:
-    """Banded LU of ``A`` after a reverse Cuthill-McKee permutation; checked on x = 1."""
+def band_factor(A: np.ndarray, perm: np.ndarray | None = None, w: int | None = None) -> Band:
+    """Banded LU of ``A`` after a reverse Cuthill-McKee permutation (or ``perm``, with a
+    band of half width ``w`` at least A's); checked on x = 1."""
     n = A.shape[0]
-    perm = bandwidth_order(A) if n > 1 else np.arange(n, dtype=np.int64)
+    if perm is None:
+        perm = bandwidth_order(A) if n > 1 else np.arange(n, dtype=np.int64)
     Ap = A[np.ix_(perm, perm)]
     rows, cols = np.nonzero(Ap)
-    w = int(np.abs(rows - cols).max()) if len(rows) else 0
+    wa = int(np.abs(rows - cols).max()) if len(rows) else 0
+    w = wa if w is None else w
+    if wa > w:
+        raise ValueError("band_factor: the matrix is wider than the band")
     lu = np.zeros((n, 2 * w + 1))
     lu[rows, cols - rows + w] = Ap[rows, cols]
     ok = _band_lu(lu, w)
     band = Band(lu, perm, 1.0 / lu[:, w] if ok else np.ones(n))
+    if ok:
+        _scale_upper(lu, band.inv_diag, w)
     ones = np.ones(n)
     x = np.empty(n)
     if ok:
@@ -134,6 +204,33 @@ def band_factor(A: np.ndarray) -> Band:
     if not ok or not np.all(np.abs(x - 1.0) <= 1e-6):
         raise ArithmeticError("effective matrix: LU without pivoting failed (zero or tiny pivot)")
     return band
+
+
+def band_factor_diagonals(d: np.ndarray, perm: np.ndarray) -> Band:
+    """Banded LU of the matrix whose diagonal storage in the order ``perm`` is ``d``
+    (:class:`BandMatrices` layout, (2 w + 1, n)); checked on x = 1."""
+    w = (d.shape[0] - 1) // 2
+    n = d.shape[1]
+    lu = np.ascontiguousarray(d.T)  # lu[i, o + w] = A_p[i, i + o] = d[o + w, i]
+    ok = _band_lu(lu, w)
+    band = Band(lu, perm, 1.0 / lu[:, w] if ok else np.ones(n))
+    if ok:
+        _scale_upper(lu, band.inv_diag, w)
+        x = np.empty(n)
+        band_solve_ordered(band, d.sum(axis=0), x)  # A 1 in the band order
+    if not ok or not np.all(np.abs(x - 1.0) <= 1e-6):
+        raise ArithmeticError("effective matrix: LU without pivoting failed (zero or tiny pivot)")
+    return band
+
+
+@kernel
+def band_unit_solves(band: Band, dofs: np.ndarray, out: np.ndarray, work: np.ndarray) -> None:
+    """out[j] = A^-1 e_dofs[j] (original order), for every j."""
+    perm = band.perm
+    for j in range(dofs.shape[0]):
+        for i in range(perm.shape[0]):
+            work[i] = 1.0 if perm[i] == dofs[j] else 0.0
+        band_solve_ordered(band, work, out[j])
 
 
 @kernel
@@ -153,37 +250,57 @@ def _band_lu(lu: np.ndarray, w: int) -> bool:
 
 
 @kernel
-def band_solve(band: Band, rhs: np.ndarray, out: np.ndarray, work: np.ndarray) -> None:
-    """out = A^-1 rhs with the factors of :func:`band_factor` (``out`` may alias ``rhs``)."""
+def _scale_upper(lu: np.ndarray, inv: np.ndarray, w: int) -> None:
+    n = lu.shape[0]
+    for i in range(n):
+        for j in range(i + 1, min(n, i + w + 1)):
+            lu[i, j - i + w] *= inv[i]
+
+
+@kernel
+def band_solve_ordered(band: Band, work: np.ndarray, out: np.ndarray) -> None:
+    """out = A^-1 b for ``work`` = P b (b in the band order; ``work`` is overwritten).
+
+    Each row's sum ends with the term of the row just solved, so the dependency chain
+    from row to row is one multiply-add.
+    """
     lu, perm, inv = band.lu, band.perm, band.inv_diag
     n = lu.shape[0]
     w = (lu.shape[1] - 1) // 2
-    for i in range(n):  # L y = P rhs (two partial sums: half the dependency chain)
-        s0 = rhs[perm[i]]
-        s1 = 0.0
+    if w == 0:  # diagonal
+        for i in range(n):
+            out[perm[i]] = work[i] * inv[i]
+        return
+    for i in range(1, n):  # L y = P b (row slices, unsigned counters: no wraparound tests)
         j0 = max(0, i - w)
-        j = j0
-        while j + 1 < i:
-            s0 -= lu[i, j - i + w] * work[j]
-            s1 -= lu[i, j + 1 - i + w] * work[j + 1]
-            j += 2
-        if j < i:
-            s0 -= lu[i, j - i + w] * work[j]
-        work[i] = s0 + s1
-    for i in range(n - 1, -1, -1):  # U x = y
-        s0 = work[i]
-        s1 = 0.0
+        row = lu[i, j0 - i + w : w]  # L[i, j0 .. i - 1]
+        ws = work[j0:i]
+        last = uint64(i - j0 - 1)
+        s = work[i]
+        for j in range(last):
+            s -= row[j] * ws[j]
+        work[i] = s - row[last] * ws[last]
+    for i in range(n - 1, -1, -1):  # (D^-1 U) x = D^-1 y
+        s = work[i] * inv[i]
         j1 = min(n, i + w + 1)
-        j = i + 1
-        while j + 1 < j1:
-            s0 -= lu[i, j - i + w] * work[j]
-            s1 -= lu[i, j + 1 - i + w] * work[j + 1]
-            j += 2
-        if j < j1:
-            s0 -= lu[i, j - i + w] * work[j]
-        work[i] = (s0 + s1) * inv[i]
+        if j1 > i + 1:
+            row = lu[i, w + 1 : w + j1 - i]  # U'[i, i + 1 .. j1 - 1]
+            ws = work[i + 1 : j1]
+            for j in range(uint64(j1 - i - 2), uint64(0), -1):
+                s -= row[j] * ws[j]
+            s -= row[0] * ws[0]
+        work[i] = s
     for i in range(n):
         out[perm[i]] = work[i]
+
+
+@kernel
+def band_solve(band: Band, rhs: np.ndarray, out: np.ndarray, work: np.ndarray) -> None:
+    """out = A^-1 rhs with the factors of :func:`band_factor` (``out`` may alias ``rhs``)."""
+    perm = band.perm
+    for i in range(perm.shape[0]):
+        work[i] = rhs[perm[i]]
+    band_solve_ordered(band, work, out)
 
 
 @kernel

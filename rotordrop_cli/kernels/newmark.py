@@ -44,10 +44,10 @@ from rotordrop_cli.kernels.forcing import (
 from rotordrop_cli.kernels.jit import kernel
 from rotordrop_cli.kernels.linalg import (
     CSR,
-    CSR3,
     Band,
-    band_solve,
-    csr3_matvec_add,
+    BandMatrices,
+    band3_matvec_add,
+    band_solve_ordered,
     csr_matvec_add,
     small_solve,
 )
@@ -105,7 +105,7 @@ class Implicit(NamedTuple):
     """Operators of one factorization (step h = theta dt, coefficients at Omega_ref)."""
 
     band: Band  # K_eff
-    MCG: CSR3  # a: c0 M, b: C + Omega_ref G, c: -G (pinned rows/columns zeroed)
+    MCG: BandMatrices  # c0 M, C + Omega_ref G, -G in the band order (pinned DOFs zeroed)
     B: CSR  # (n, nz)
     HsT: np.ndarray  # (m, n) response to a unit force at each Newton DOF
     Hss: np.ndarray  # (m, m)
@@ -206,10 +206,34 @@ def implicit_step(
         for i in range(n):
             rhs[i] = wk.load0[i] + theta * (rhs[i] - wk.load0[i])
     w_theta = st.omega[0] + theta * (w1 - st.omega[0])
+    # speed moved since the factorization: (Omega - Omega_ref) G v + (Omega' - Omega'_ref) G q
+    # and the support coefficients' change, on the right-hand side at the predicted state
+    dw = w_theta - cfg.omega_ref
+    dwd = wd1 - cfg.omega_dot_ref
+    varying = op.sup.w.shape[0] > 1
+    gyro = dw != 0.0 or dwd != 0.0
+    # predictors, in one pass that also lays out the product's vectors in the band order
+    # (px = q~, py = c1 q~ - v~, pz = dw v_p + dwd q_p)
+    perm = op.band.perm
+    px, py, pz, rp = wk.px, wk.py, wk.pz, wk.band
+    hq = h * h * (0.5 - beta)
+    hv = (1.0 - gamma) * h
     for i in range(n):
-        qt[i] = st.q[i] + h * st.v[i] + h * h * (0.5 - beta) * st.a[i]
-        vt[i] = st.v[i] + (1.0 - gamma) * h * st.a[i]
-        tmp[i] = c1 * qt[i] - vt[i]
+        k = perm[i]
+        q, v, a = st.q[k], st.v[k], st.a[k]
+        q_t = q + h * v + hq * a
+        v_t = v + hv * a
+        qt[k] = q_t
+        vt[k] = v_t
+        tmp[k] = c1 * q_t - v_t
+        px[i] = q_t
+        py[i] = c1 * q_t - v_t
+        if gyro or varying:
+            v_p = v + h * a
+            q_p = q + h * v + 0.5 * h * h * a
+            wk.vp[k] = v_p
+            wk.qp[k] = q_p
+            pz[i] = dw * v_p + dwd * q_p
     # controller states: trapezoidal rule, condensed
     z0 = wk.z0
     if nz > 0:
@@ -225,24 +249,16 @@ def implicit_step(
             for j in range(nz):
                 s += op.Zi[k, j] * wk.rhs_z[j]
             z0[k] = s
-    # speed moved since the factorization: (Omega - Omega_ref) G v + (Omega' - Omega'_ref) G q
-    # and the support coefficients' change, on the right-hand side at the predicted state
-    dw = w_theta - cfg.omega_ref
-    dwd = wd1 - cfg.omega_dot_ref
-    varying = op.sup.w.shape[0] > 1
-    gyro = dw != 0.0 or dwd != 0.0
-    if gyro or varying:
-        for i in range(n):
-            wk.vp[i] = st.v[i] + h * st.a[i]
-            wk.qp[i] = st.q[i] + h * st.v[i] + 0.5 * h * h * st.a[i]
-            wk.load0[i] = dw * wk.vp[i] + dwd * wk.qp[i]
-    # one fused product: c0 M q~ + (C + Omega_ref G) (c1 q~ - v~) - G (dw v_p + dwd q_p)
-    csr3_matvec_add(op.MCG, qt, tmp, wk.load0, gyro, rhs)
     if varying:
         subtract_change(op.sup, w_theta, wk.qp, wk.vp, wk.sup_k, wk.sup_c, rhs)
     if nz > 0:
         csr_matvec_add(op.B, z0, -1.0, rhs)
-    band_solve(op.band, rhs, ql, wk.band)
+    for i in range(n):
+        rp[i] = rhs[perm[i]]
+    # one fused product c0 M q~ + (C + Omega_ref G) (c1 q~ - v~) - G (dw v_p + dwd q_p)
+    # (diagonal passes in the band order), then the band solve
+    band3_matvec_add(op.MCG, px, py, pz, gyro, rp)
+    band_solve_ordered(op.band, rp, ql)
     # Newton-Raphson on the nonlinear DOFs and the rotating-race speeds
     if m > 0:
         u, g, du, vs, fs = wk.u, wk.g, wk.du, wk.vs, wk.fs
@@ -303,11 +319,23 @@ def implicit_step(
             for i in range(k_unk):
                 for j in range(k_unk):
                     jac[i, j] = 0.0
+            # tangent I - H_SS (dF/dq + c1 dF/dq'): only the nonzero entries of each column
+            # of the force tangent (2 x 2 blocks, AMB pairs; the same sums without their zeros)
+            tang, kidx, kcnt = wk.tang, wk.kidx, wk.kcnt
+            for j in range(m):
+                c = 0
+                for k in range(m):
+                    tkj = jq[k, j] + c1 * jv[k, j]
+                    if tkj != 0.0:
+                        tang[c, j] = tkj
+                        kidx[c, j] = k
+                        c += 1
+                kcnt[j] = c
             for i in range(m):
                 for j in range(m):
                     s = 0.0
-                    for k in range(m):
-                        s += op.Hss[i, k] * (jq[k, j] + c1 * jv[k, j])
+                    for c in range(int(kcnt[j])):
+                        s += op.Hss[i, int(kidx[c, j])] * tang[c, j]
                     jac[i, j] = (1.0 if i == j else 0.0) - s
                 for b in range(nb):
                     if ridx[b] >= 0:
@@ -367,26 +395,31 @@ def implicit_step(
             w_new = st.race_w[b] + (u[r] - st.race_w[b]) / theta
             st.race_a[b] = st.race_a[b] + (alpha - st.race_a[b]) / theta
             st.race_w[b] = w_new
-    # state at t + theta dt
+    # state at t + theta dt: q = q_lin + H f (the same order of sums as a row-by-row update)
     q_th = tmp
-    for i in range(n):
-        q_th[i] = ql[i]
-    for j in range(m):
-        fj = st.f[j]
-        row = op.HsT[j]
-        for i in range(n):
-            q_th[i] += fj * row[i]
+    H = op.HsT
+    f = st.f
     if theta == 1.0:
+        gh = gamma * h
         for i in range(n):
-            a_th = c0 * (q_th[i] - qt[i])
-            st.v[i] = vt[i] + gamma * h * a_th
-            st.q[i] = q_th[i]
+            qi = ql[i]
+            for j in range(m):
+                qi += f[j] * H[j, i]
+            q_th[i] = qi
+            a_th = c0 * (qi - qt[i])
+            st.v[i] = vt[i] + gh * a_th
+            st.q[i] = qi
             st.a[i] = a_th
         if nz > 0:
             for k in range(nz):
                 st.z[k] = z0[k]
             _dense_add(op.Zq, q_th, 1.0, st.z)
     else:  # Wilson: back to t + dt by linear acceleration (eq. 38)
+        for i in range(n):
+            qi = ql[i]
+            for j in range(m):
+                qi += f[j] * H[j, i]
+            q_th[i] = qi
         if nz > 0:
             for k in range(nz):
                 wk.rhs_z[k] = z0[k]

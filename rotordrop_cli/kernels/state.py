@@ -98,6 +98,9 @@ WORK_LAYOUT: tuple[tuple[str, Shape], ...] = (
     ("vp", ("n",)),
     ("tmp", ("n",)),
     ("band", ("n",)),
+    ("px", ("n",)),  # vectors in the band order (kernels.linalg.BandMatrices products)
+    ("py", ("n",)),
+    ("pz", ("n",)),
     ("u", ("mm",)),  # Newton unknowns, residual, update
     ("g", ("mm",)),
     ("du", ("mm",)),
@@ -108,6 +111,9 @@ WORK_LAYOUT: tuple[tuple[str, Shape], ...] = (
     ("jr", ("m", "nb")),
     ("dtf", ("nb", 5)),
     ("jac", ("mm", "mm")),
+    ("tang", ("m", "m")),  # nonzero entries of each column of the force tangent
+    ("kidx", ("m", "m")),  # their rows
+    ("kcnt", ("m",)),  # their count
     ("jac24", (2, 4)),
     ("race_idx", ("nb",)),  # position of each rotating race among the Newton unknowns
     ("info", ("nb", N_AUX_OUT)),

@@ -10,6 +10,7 @@ and their loads are zero, so they stay at zero and indices stay those of the
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -27,7 +28,15 @@ from rotordrop_cli.kernels import amb as ak
 from rotordrop_cli.kernels import contact as ck
 from rotordrop_cli.kernels.energy import EnergyOps
 from rotordrop_cli.kernels.forcing import COASTDOWN, CONSTANT, LINEAR, TABLE, Loads, SpeedParams
-from rotordrop_cli.kernels.linalg import band_factor, band_solve, csr, csr3
+from rotordrop_cli.kernels.linalg import (
+    BandMatrices,
+    band_factor_diagonals,
+    band_matrices,
+    band_unit_solves,
+    bandwidth_order,
+    csr,
+    half_bandwidth,
+)
 from rotordrop_cli.kernels.newmark import Control, Implicit
 from rotordrop_cli.kernels.rk4 import RK4_LIMIT, Explicit
 from rotordrop_cli.kernels.supports import Supports, coefficients_at
@@ -111,6 +120,17 @@ class LinearSystem:
     pinned: np.ndarray
     omega_bearings: float  # speed at which bearing/AMB coefficients were taken
 
+    @cached_property
+    def banded(self) -> Banded:
+        """M, C, K, G by diagonals in a bandwidth-minimizing order (pinned DOFs zeroed)."""
+        perm, w = band_order(self)
+        d = band_matrices(
+            [_decouple(A, self.pinned, 0.0) for A in (self.M, self.C, self.K, self.G)], perm, w
+        ).d
+        inv = np.empty_like(perm)
+        inv[perm] = np.arange(len(perm))
+        return Banded(perm, w, d[0], d[1], d[2], d[3], inv[np.asarray(self.pinned, dtype=int)])
+
     @property
     def control(self) -> Control:
         return Control(
@@ -118,6 +138,19 @@ class LinearSystem:
             np.ascontiguousarray(self.amb.Eq),
             np.ascontiguousarray(self.amb.Ev),
         )
+
+
+@dataclass(frozen=True)
+class Banded:
+    """The linear matrices of a phase in diagonal storage (kernels.linalg.BandMatrices)."""
+
+    perm: np.ndarray
+    w: int
+    M: np.ndarray  # (2 w + 1, n)
+    C: np.ndarray
+    K: np.ndarray
+    G: np.ndarray
+    pinned: np.ndarray  # band positions of the pinned DOFs
 
 
 def is_force_current(model: RotorModel) -> list[bool]:
@@ -366,6 +399,30 @@ def energy_operators(
     )
 
 
+_ORDERS: dict[tuple[int, int], tuple[np.ndarray, int]] = {}  # by pattern: phases reuse them
+
+
+def band_order(ls: LinearSystem) -> tuple[np.ndarray, int]:
+    """Reverse Cuthill-McKee order and half bandwidth of every matrix of the step (M, C,
+    K, G and the condensed linear-AMB coupling B (Eq + Ev)), whatever the speed."""
+    amb = ls.amb
+    pattern = np.abs(ls.M) + np.abs(ls.C) + np.abs(ls.K) + np.abs(ls.G)
+    if amb.n_z:  # B (I - h/2 A)^-1 (Eq + c1 Ev): the states an AMB's states reach through A
+        reach = (np.abs(amb.A) + np.eye(amb.n_z)) > 0
+        for _ in range(int(np.ceil(np.log2(amb.n_z))) + 1):
+            reach = (reach.astype(float) @ reach) > 0
+        pattern = pattern + np.abs(amb.B) @ reach @ (np.abs(amb.Eq) + np.abs(amb.Ev))
+    pattern = _decouple(pattern, ls.pinned, 1.0) != 0
+    n = pattern.shape[0]
+    key = (n, hash(np.packbits(pattern).tobytes()))
+    if key not in _ORDERS:
+        if len(_ORDERS) > 32:
+            _ORDERS.clear()
+        perm = bandwidth_order(pattern) if n > 1 else np.arange(n, dtype=np.int64)
+        _ORDERS[key] = (perm, half_bandwidth(pattern, perm))
+    return _ORDERS[key]
+
+
 def implicit_operators(
     ls: LinearSystem,
     s_dofs: np.ndarray,
@@ -380,39 +437,33 @@ def implicit_operators(
     ``ls`` and ``sup`` hold the support coefficients at that speed. Banded LU after a
     reverse Cuthill-McKee order (the model's DOF numbering is untouched)."""
     c0, c1 = 1.0 / (beta * h * h), gamma / (beta * h)
-    C = ls.C + omega * ls.G
-    K = ls.K + omega_dot * ls.G
+    bd = ls.banded
     amb = ls.amb
     nz = amb.n_z
+    n = ls.M.shape[0]
+    C = bd.C + omega * bd.G  # diagonals: the same sums as the full matrices, entry by entry
+    Keff = (bd.K + omega_dot * bd.G) + c1 * C + c0 * bd.M
     if nz:
         Zi = np.linalg.inv(np.eye(nz) - 0.5 * h * amb.A)
         Zq = Zi @ (0.5 * h * (amb.Eq + c1 * amb.Ev))
+        Keff = Keff + band_matrices([_decouple(amb.B @ Zq, ls.pinned, 0.0)], bd.perm, bd.w).d[0]
     else:
-        Zi, Zq = np.zeros((0, 0)), np.zeros((0, ls.M.shape[0]))
-    Keff = K + c1 * C + c0 * ls.M + amb.B @ Zq
-    Keff = _decouple(Keff, ls.pinned, 1.0)
+        Zi, Zq = np.zeros((0, 0)), np.zeros((0, n))
+    Keff[bd.w, bd.pinned] = 1.0
     try:
-        band = band_factor(Keff)
+        band = band_factor_diagonals(Keff, bd.perm)
     except ArithmeticError as e:
         raise AnalysisError(f"analyses.transient: {e}; reduce dt") from None
-    n = Keff.shape[0]
     H = np.empty((len(s_dofs), n))
-    work = np.empty(n)
-    for j, dof in enumerate(s_dofs):
-        e = np.zeros(n)
-        e[dof] = 1.0
-        band_solve(band, e, H[j], work)
+    band_unit_solves(band, np.asarray(s_dofs, dtype=np.int64), H, np.empty(n))
     B = amb.B.copy()
     B[ls.pinned] = 0.0
+    used = np.flatnonzero((np.abs(C) + np.abs(bd.M) + np.abs(bd.G)).sum(axis=1) > 0)
     return Implicit(
         band=band,
-        MCG=csr3(
-            c0 * _decouple(ls.M, ls.pinned, 0.0),
-            _decouple(C, ls.pinned, 0.0),
-            -_decouple(ls.G, ls.pinned, 0.0),
-        ),
+        MCG=BandMatrices(np.stack([c0 * bd.M, C, -bd.G]), used.astype(np.int64)),
         B=csr(B),
-        HsT=np.ascontiguousarray(H),
+        HsT=H,
         Hss=np.ascontiguousarray(H[:, s_dofs]),
         Zi=np.ascontiguousarray(Zi),
         Zq=np.ascontiguousarray(Zq),
