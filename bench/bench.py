@@ -82,15 +82,48 @@ def timed(fn: Callable[[], Any], repeat: int, warm: bool = True) -> tuple[float,
 # ------------------------------------------------------------------ transients
 
 
+class _LoopTimer:
+    """CPU seconds spent inside the time-loop kernels (the chunks) of the calls made
+    while it is on: the rest of a run's CPU is its set-up (static equilibrium, drop
+    assessment set-up, operators) and output."""
+
+    def __init__(self) -> None:
+        self.cpu = 0.0
+
+    def __enter__(self) -> _LoopTimer:
+        from rotordrop_cli.kernels import stepper
+
+        self._mod = stepper
+        self._orig = stepper.implicit_chunk
+
+        def chunk(*a: Any) -> int:
+            c = time.process_time()
+            try:
+                return self._orig(*a)
+            finally:
+                self.cpu += time.process_time() - c
+
+        stepper.implicit_chunk = chunk
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._mod.implicit_chunk = self._orig
+
+
 def transient_task(
     task: str, model: RotorModel, opt: Any, repeat: int, note: str
 ) -> dict[str, Any]:
     cpu, wall, r = timed(lambda: solve_transient(model, opt), repeat, warm=False)
     if r.status != "ok":
         note += f" (status {r.status})"
+    with _LoopTimer() as lt:  # one more run: the time loop's share of the CPU
+        c0 = time.process_time()
+        solve_transient(model, opt)
+        total = time.process_time() - c0
     return record(
-        task, model.n_dof, cpu, wall, steps=r.steps, us_per_step=1e6 * cpu / r.steps, note=note
-    )
+        task, model.n_dof, cpu, wall, steps=r.steps, us_per_step=1e6 * cpu / r.steps,
+        loop_us_per_step=1e6 * lt.cpu / r.steps, setup_s=total - lt.cpu, note=note,
+    )  # fmt: skip
 
 
 def transients(repeat: int) -> list[dict[str, Any]]:
@@ -151,9 +184,14 @@ def spindown_task(repeat: int) -> dict[str, Any]:
         return solve_transient(model, opt, hist, None, deck.assessment)
 
     cpu, wall, r = timed(run, max(1, repeat // 2), warm=False)
+    with _LoopTimer() as lt:
+        c0 = time.process_time()
+        run()
+        total = time.process_time() - c0
     return record(
         "nedo_spindown_short", model.n_dof, cpu, wall, steps=r.steps,
-        us_per_step=1e6 * cpu / r.steps, simulated_s=r.t_reached,
+        us_per_step=1e6 * cpu / r.steps, loop_us_per_step=1e6 * lt.cpu / r.steps,
+        setup_s=total - lt.cpu, factorizations=r.factorizations, simulated_s=r.t_reached,
         wall_per_simulated_s=wall / r.t_reached,
         note=f"NEDO spin-down 6000 -> 300 rpm (J 5e-4), status {r.status}, "
         f"{r.t_reached:.3g} s simulated, history in memory",
@@ -345,7 +383,7 @@ def compare(new: dict[str, Any], old: dict[str, Any], name: str) -> None:
         if o is None:
             continue
         parts = []
-        for key in ("us_per_step", "cpu_s", "wall_s"):
+        for key in ("us_per_step", "loop_us_per_step", "cpu_s", "wall_s"):
             if r.get(key) and o.get(key):
                 ratio = r[key] / o[key]
                 flag = "!" if ratio > SLOWER else " "
@@ -363,6 +401,8 @@ def _print(recs: list[dict[str, Any]]) -> None:
         bits = []
         if r.get("us_per_step") is not None:
             bits.append(f"{r['us_per_step']:8.2f} us/step ({r['steps']} steps)")
+        if r.get("loop_us_per_step") is not None:
+            bits.append(f"loop {r['loop_us_per_step']:7.2f} us/step, rest {r['setup_s']:.3f} s")
         if r.get("cpu_s") is not None:
             bits.append(f"CPU {r['cpu_s']:8.3f} s")
         if r.get("wall_s") is not None:
