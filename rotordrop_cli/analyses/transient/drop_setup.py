@@ -43,12 +43,37 @@ def static_aux_loads(model: RotorModel, powered_ambs: set[str] | None = None) ->
     pinned = sorted(pins)
     free = np.setdiff1d(np.arange(d.n_dof), pinned)
     Kff = K[np.ix_(free, free)]
-    if len(free) and np.linalg.cond(Kff) > 1e14:
+    if len(free) and _condition(Kff) > 1e14:
         return np.full(len(aux_dofs), np.nan)
     q = np.zeros(d.n_dof)
     q[free] = np.linalg.solve(Kff, F[free])
     residual = K @ q - F
     return np.array([float(np.hypot(*residual[g])) for g in aux_dofs])
+
+
+def _symmetric(A: np.ndarray) -> bool:
+    return bool(np.allclose(A, A.T, rtol=1e-12, atol=0.0))
+
+
+def _condition(A: np.ndarray) -> float:
+    """2-norm condition number (symmetric: |eigenvalue| ratio, 4x cheaper than the SVD)."""
+    if _symmetric(A):
+        lam = np.abs(np.linalg.eigvalsh(A))
+        return float(lam.max() / lam.min()) if lam.min() > 0 else np.inf
+    return float(np.linalg.cond(A))
+
+
+def _eigenvalues(K: np.ndarray, M: np.ndarray) -> np.ndarray:
+    """Real parts of the eigenvalues of M^-1 K (symmetric pair: the generalized symmetric
+    solver, several times cheaper than the dense non-symmetric one)."""
+    if _symmetric(K) and _symmetric(M):
+        from scipy.linalg import LinAlgError, eigh
+
+        try:
+            return eigh(K, M, eigvals_only=True)
+        except LinAlgError:  # M not positive definite: the general solver below
+            pass
+    return np.linalg.eigvals(np.linalg.solve(M, K)).real
 
 
 def effective_ratings(model: RotorModel, asmt: Assessment) -> list[Rating | None]:
@@ -123,9 +148,7 @@ def periods(
             K[d.node(n, c), d.node(n, c)] += aux[b, ck.K0]
     free = np.setdiff1d(np.arange(d.n_dof), model.pinned)
     if cutoff > 0 and len(free):
-        lam = np.linalg.eigvals(
-            np.linalg.solve(model.M[np.ix_(free, free)], K[np.ix_(free, free)])
-        ).real
+        lam = _eigenvalues(K[np.ix_(free, free)], model.M[np.ix_(free, free)])
         f = np.sqrt(np.clip(lam, 0.0, None)) / (2 * np.pi)
         below = f[(f > 0) & (f <= cutoff)]
         if len(below):
