@@ -106,11 +106,47 @@ def test_rundown_energy_balance_with_speed_dependent_bearings(rundowns) -> None:
     assert e["w_bearings"] != 0.0
 
 
+def test_rundown_at_5_percent_with_the_corrector(rundowns, monkeypatch) -> None:  # noqa: ANN001
+    """Above 1 % the speed/support correction is evaluated at the solved state (a fixed-point
+    pass): at 5 % the sag history is that of 0.1 % within 1e-6 of its range (measured 6e-8;
+    1 % with the predictor: 3.6e-7) with a quarter of the 1 % factorizations, and the energy
+    balance closes 100x better than with the predictor alone at 5 % (1e-9 vs 3.6e-7)."""
+    (_, r1, _), (_, r2, h2) = rundowns
+    _, r5, h5 = _rundown(0.05)
+    assert r5.status == "ok" and r5.factorizations < r1.factorizations / 3
+    y2, y5 = h2.x[:, 2, 1], h5.x[:, 2, 1]
+    assert np.abs(y5 - y2).max() <= 1e-6 * np.ptp(y2)
+    monkeypatch.setattr(driver, "CORRECTOR", 0)
+    _, rp, _ = _rundown(0.05)
+    assert abs(r5.energy_residual) < 1e-8
+    assert abs(r5.energy_residual) < 0.01 * abs(rp.energy_residual)
+
+
+@pytest.mark.slow
+def test_nedo_rundown_at_5_percent_with_the_corrector() -> None:
+    """The issue's case: the NEDO 1 s run-down (30000 -> 20000 rpm through impacts) diverged
+    at 3 % with the predictor; with the fixed-point pass 5 % ends ok, its energy balance
+    closes to 1e-5 (1 % with the predictor: 4.8e-3) and the peak contact forces are those
+    of 1 % within 1e-4 (chaotic rub: the histories drift apart at 2.5e-3 of the clearance)."""
+    from rotordrop_cli.deck.loader import load_deck
+
+    deck = load_deck(Path(__file__).parent.parent / "decks" / "nedo.toml").deck
+    model = compile_model(deck)
+    tr = deck.analyses.transient
+    from rotordrop_cli.analyses.transient import solve_transient
+
+    r1 = solve_transient(model, tr.model_copy(update={"t_end": 1.0, "speed_tolerance": 0.01}))
+    r5 = solve_transient(model, tr.model_copy(update={"t_end": 1.0, "speed_tolerance": 0.05}))
+    assert r5.status == "ok" and r5.factorizations < r1.factorizations / 3
+    assert abs(r5.energy_residual) < 1e-5
+    np.testing.assert_allclose(r5.peak_force, r1.peak_force, rtol=1e-4)
+
+
 def test_speed_tolerance_range_is_validated() -> None:
     tr = '\n[analyses.transient]\nt_end = 0.01\nspeed = { kind = "constant", speed = 1.0 }\n'
-    _table(tr + "speed_tolerance = 0.01\n")
+    _table(tr + "speed_tolerance = 0.05\n")
     with pytest.raises(DeckError, match="speed_tolerance"):
-        _table(tr + "speed_tolerance = 0.05\n")  # the NEDO run-down diverges at 0.03
+        _table(tr + "speed_tolerance = 0.06\n")
 
 
 # --------------------------------------------------------------------------- output grid

@@ -170,6 +170,21 @@ def band3_matvec_add(
                 os[i] += a0[i] * xs[i] + a1[i] * ys[i]
 
 
+@kernel
+def band_matvec_add(A: BandMatrices, k: int, x: np.ndarray, out: np.ndarray) -> None:
+    """out += A_k x, vectors in the band order."""
+    d = A.d
+    n = out.shape[0]
+    w = (d.shape[1] - 1) // 2
+    for c0 in range(A.diags.shape[0]):
+        c = A.diags[c0]
+        o = c - w
+        lo, hi = max(0, -o), min(n, n - o)
+        xs, os, a = x[lo + o : hi + o], out[lo:hi], d[k, c, lo:hi]
+        for i in range(uint64(hi - lo)):
+            os[i] += a[i] * xs[i]
+
+
 def bandwidth_order(A: np.ndarray) -> np.ndarray:
     """Reverse Cuthill-McKee order of the pattern of A + A^T (bandwidth-minimizing)."""
     from scipy.sparse import csr_matrix

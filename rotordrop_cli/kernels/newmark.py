@@ -47,6 +47,7 @@ from rotordrop_cli.kernels.linalg import (
     Band,
     BandMatrices,
     band3_matvec_add,
+    band_matvec_add,
     band_solve_ordered,
     csr_matvec_add,
     small_solve,
@@ -99,6 +100,7 @@ class Settings(NamedTuple):
     speed_tol: float  # REFACTOR when |Omega - Omega_ref| > speed_tol max(|Omega_ref|, 1)
     div: float  # divergence factor x clearance
     stop_speed: float = 0.0  # STOPPED once |Omega| < stop_speed (0: never; a spin-down)
+    corrector: int = 0  # fixed-point passes of the speed/support correction (0: predictor)
 
 
 class Implicit(NamedTuple):
@@ -259,134 +261,166 @@ def implicit_step(
     # (diagonal passes in the band order), then the band solve
     band3_matvec_add(op.MCG, px, py, pz, gyro, rp)
     band_solve_ordered(op.band, rp, ql)
-    # Newton-Raphson on the nonlinear DOFs and the rotating-race speeds
-    if m > 0:
-        u, g, du, vs, fs = wk.u, wk.g, wk.du, wk.vs, wk.fs
-        jq, jv, jr, jac, info = wk.jq, wk.jv, wk.jr, wk.jac, wk.info
-        ridx = wk.race_idx
-        k_unk = m
-        for b in range(nb):
-            if aux[b, RACE_J] > 0.0:
-                ridx[b] = k_unk
-                k_unk += 1
-            else:
-                ridx[b] = -1.0
-        for i in range(m):
-            s = ql[s_dofs[i]]
-            for j in range(m):
-                s += op.Hss[i, j] * st.f[j]
-            u[i] = s
-        for b in range(nb):
-            wk.s_r[b] = st.race_w[b]
-            if ridx[b] >= 0:
-                u[int(ridx[b])] = st.race_w[b]
-        converged = False
-        g_prev = np.inf
-        for i in range(k_unk):
-            du[i] = 0.0
-        backtracks = 0
-        for it in range(cfg.max_iter):
-            for i in range(m):
-                vs[i] = vt[s_dofs[i]] + c1 * (u[i] - qt[s_dofs[i]])
+    # Newton-Raphson on the nonlinear DOFs and the rotating-race speeds; with
+    # cfg.corrector > 0, fixed-point passes put the speed and support corrections at the
+    # solved state instead of the predictor (K_eff dq = -G (dw dv + dwd dq) - dK dq - dC dv)
+    n_pass = 1 + (cfg.corrector if (gyro or varying) else 0)
+    u, info, ridx = wk.u, wk.info, wk.race_idx
+    for pas in range(n_pass):
+        if pas > 0:
+            f = st.f
+            H = op.HsT
+            for i in range(n):
+                k = perm[i]
+                qk = ql[k]
+                for j in range(m):
+                    qk += f[j] * H[j, k]
+                dq_k = qk - wk.qp[k]
+                dv_k = vt[k] + c1 * (qk - qt[k]) - wk.vp[k]
+                wk.s_q[k] = dq_k
+                wk.s_v[k] = dv_k
+                pz[i] = dw * dv_k + dwd * dq_k
+                rp[i] = 0.0
+            band_matvec_add(op.MCG, 2, pz, rp)  # -G (dw dv + dwd dq)
+            if varying:
+                for i in range(n):
+                    rhs[i] = 0.0
+                subtract_change(op.sup, w_theta, wk.s_q, wk.s_v, wk.sup_k, wk.sup_c, rhs)
+                for i in range(n):
+                    rp[i] += rhs[perm[i]]
+            band_solve_ordered(op.band, rp, tmp)
+            for i in range(n):
+                ql[i] += tmp[i]
+                wk.qp[i] += wk.s_q[i]
+                wk.vp[i] += wk.s_v[i]
+        if m > 0:
+            u, g, du, vs, fs = wk.u, wk.g, wk.du, wk.vs, wk.fs
+            jq, jv, jr, jac, info = wk.jq, wk.jv, wk.jr, wk.jac, wk.info
+            ridx = wk.race_idx
+            k_unk = m
             for b in range(nb):
+                if aux[b, RACE_J] > 0.0:
+                    ridx[b] = k_unk
+                    k_unk += 1
+                else:
+                    ridx[b] = -1.0
+            for i in range(m):
+                s = ql[s_dofs[i]]
+                for j in range(m):
+                    s += op.Hss[i, j] * st.f[j]
+                u[i] = s
+            for b in range(nb):
+                wk.s_r[b] = st.race_w[b]
                 if ridx[b] >= 0:
-                    wk.s_r[b] = u[int(ridx[b])]
-            for i in range(m):
-                fs[i] = 0.0
-                for j in range(m):
-                    jq[i, j] = 0.0
-                    jv[i, j] = 0.0
-            aux_forces(aux, u, vs, w_theta, wk.s_r, fs, jq, jv, jr, wk.dtf, info, wk.jac24)
-            for ax in range(na):
-                p = ambs.table[ax]
-                ia, js, k2 = int(p[ACT]), int(p[SENS]), int(p[Z2])
-                zq = op.Zq[k2, s_dofs[js]]
-                f_a, dfdx, dfdic = amb_force(
-                    p, u[ia], z0[k2] + zq * u[js], st.amb[ax], h, wk.amb_info[ax]
-                )
-                fs[ia] += f_a
-                jq[ia, ia] += dfdx
-                jq[ia, js] += dfdic * zq
-            gnorm = 0.0
-            unorm = 0.0
-            for i in range(m):
-                hf = 0.0
-                for j in range(m):
-                    hf += op.Hss[i, j] * fs[j]
-                g[i] = u[i] - ql[s_dofs[i]] - hf
-                gnorm = max(gnorm, abs(g[i]))
-                unorm = max(unorm, abs(u[i]))
+                    u[int(ridx[b])] = st.race_w[b]
+            converged = False
+            g_prev = np.inf
             for i in range(k_unk):
-                for j in range(k_unk):
-                    jac[i, j] = 0.0
-            # tangent I - H_SS (dF/dq + c1 dF/dq'): only the nonzero entries of each column
-            # of the force tangent (2 x 2 blocks, AMB pairs; the same sums without their zeros)
-            tang, kidx, kcnt = wk.tang, wk.kidx, wk.kcnt
-            for j in range(m):
-                c = 0
-                for k in range(m):
-                    tkj = jq[k, j] + c1 * jv[k, j]
-                    if tkj != 0.0:
-                        tang[c, j] = tkj
-                        kidx[c, j] = k
-                        c += 1
-                kcnt[j] = c
-            for i in range(m):
-                for j in range(m):
-                    s = 0.0
-                    for c in range(int(kcnt[j])):
-                        s += op.Hss[i, int(kidx[c, j])] * tang[c, j]
-                    jac[i, j] = (1.0 if i == j else 0.0) - s
+                du[i] = 0.0
+            backtracks = 0
+            for it in range(cfg.max_iter):
+                for i in range(m):
+                    vs[i] = vt[s_dofs[i]] + c1 * (u[i] - qt[s_dofs[i]])
                 for b in range(nb):
                     if ridx[b] >= 0:
-                        s = 0.0
-                        for k in range(m):
-                            s += op.Hss[i, k] * jr[k, b]
-                        jac[i, int(ridx[b])] = -s
-            for b in range(nb):
-                if ridx[b] < 0:
-                    continue
-                r = int(ridx[b])
-                p = aux[b]
-                alpha, da_dt, da_dw = race_acceleration(p, info[b, AUX_T], u[r])
-                # backward Euler (L-stable): a light race makes the rolling mode stiff,
-                # and the trapezoidal rule would let the slip ring at the Nyquist rate
-                g[r] = u[r] - st.race_w[b] - h * alpha
-                for k in range(2):
-                    jac[r, 2 * b + k] = -h * da_dt * (wk.dtf[b, k] + c1 * wk.dtf[b, 2 + k])
-                jac[r, r] = 1.0 - h * (da_dw - da_dt * wk.dtf[b, 4] * p[RACE_R])
-                gnorm = max(gnorm, abs(g[r]) * p[RACE_R] * h)  # as slip distance
-            cnt.newton_total[0] += 1
-            if gnorm <= cfg.atol + cfg.rtol * unorm:
-                converged = True
-                cnt.newton_max[0] = max(cnt.newton_max[0], it + 1)
-                break
-            if gnorm > g_prev and backtracks < 6:  # the last step made it worse: halve it
+                        wk.s_r[b] = u[int(ridx[b])]
+                for i in range(m):
+                    fs[i] = 0.0
+                    for j in range(m):
+                        jq[i, j] = 0.0
+                        jv[i, j] = 0.0
+                aux_forces(aux, u, vs, w_theta, wk.s_r, fs, jq, jv, jr, wk.dtf, info, wk.jac24)
+                for ax in range(na):
+                    p = ambs.table[ax]
+                    ia, js, k2 = int(p[ACT]), int(p[SENS]), int(p[Z2])
+                    zq = op.Zq[k2, s_dofs[js]]
+                    f_a, dfdx, dfdic = amb_force(
+                        p, u[ia], z0[k2] + zq * u[js], st.amb[ax], h, wk.amb_info[ax]
+                    )
+                    fs[ia] += f_a
+                    jq[ia, ia] += dfdx
+                    jq[ia, js] += dfdic * zq
+                gnorm = 0.0
+                unorm = 0.0
+                for i in range(m):
+                    hf = 0.0
+                    for j in range(m):
+                        hf += op.Hss[i, j] * fs[j]
+                    g[i] = u[i] - ql[s_dofs[i]] - hf
+                    gnorm = max(gnorm, abs(g[i]))
+                    unorm = max(unorm, abs(u[i]))
                 for i in range(k_unk):
-                    du[i] *= 0.5
-                    u[i] -= du[i]
-                backtracks += 1
-                continue
-            backtracks = 0
-            g_prev = gnorm
-            for i in range(k_unk):
-                du[i] = -g[i]
-            if not small_solve(jac, du, k_unk):
-                break
-            for b in range(nb):  # a race-speed update may not jump across rolling
-                if ridx[b] < 0:
+                    for j in range(k_unk):
+                        jac[i, j] = 0.0
+                # tangent I - H_SS (dF/dq + c1 dF/dq'): only the nonzero entries of each column
+                # of the force tangent (2 x 2 blocks, AMB pairs; the same sums without their zeros)
+                tang, kidx, kcnt = wk.tang, wk.kidx, wk.kcnt
+                for j in range(m):
+                    c = 0
+                    for k in range(m):
+                        tkj = jq[k, j] + c1 * jv[k, j]
+                        if tkj != 0.0:
+                            tang[c, j] = tkj
+                            kidx[c, j] = k
+                            c += 1
+                    kcnt[j] = c
+                for i in range(m):
+                    for j in range(m):
+                        s = 0.0
+                        for c in range(int(kcnt[j])):
+                            s += op.Hss[i, int(kidx[c, j])] * tang[c, j]
+                        jac[i, j] = (1.0 if i == j else 0.0) - s
+                    for b in range(nb):
+                        if ridx[b] >= 0:
+                            s = 0.0
+                            for k in range(m):
+                                s += op.Hss[i, k] * jr[k, b]
+                            jac[i, int(ridx[b])] = -s
+                for b in range(nb):
+                    if ridx[b] < 0:
+                        continue
+                    r = int(ridx[b])
+                    p = aux[b]
+                    alpha, da_dt, da_dw = race_acceleration(p, info[b, AUX_T], u[r])
+                    # backward Euler (L-stable): a light race makes the rolling mode stiff,
+                    # and the trapezoidal rule would let the slip ring at the Nyquist rate
+                    g[r] = u[r] - st.race_w[b] - h * alpha
+                    for k in range(2):
+                        jac[r, 2 * b + k] = -h * da_dt * (wk.dtf[b, k] + c1 * wk.dtf[b, 2 + k])
+                    jac[r, r] = 1.0 - h * (da_dw - da_dt * wk.dtf[b, 4] * p[RACE_R])
+                    gnorm = max(gnorm, abs(g[r]) * p[RACE_R] * h)  # as slip distance
+                cnt.newton_total[0] += 1
+                if gnorm <= cfg.atol + cfg.rtol * unorm:
+                    converged = True
+                    cnt.newton_max[0] = max(cnt.newton_max[0], it + 1)
+                    break
+                if gnorm > g_prev and backtracks < 6:  # the last step made it worse: halve it
+                    for i in range(k_unk):
+                        du[i] *= 0.5
+                        u[i] -= du[i]
+                    backtracks += 1
                     continue
-                r = int(ridx[b])
-                vt0 = info[b, AUX_VT]
-                vt1 = vt0 - aux[b, RACE_R] * du[r]
-                if vt0 * vt1 < 0.0 and abs(vt1) > aux[b, 7]:
-                    du[r] = vt0 / aux[b, RACE_R]  # land on v_t = 0
-            for i in range(k_unk):
-                u[i] += du[i]
-        if not converged:
-            return NEWTON_FAILED
-        for i in range(m):
-            st.f[i] = fs[i]
+                backtracks = 0
+                g_prev = gnorm
+                for i in range(k_unk):
+                    du[i] = -g[i]
+                if not small_solve(jac, du, k_unk):
+                    break
+                for b in range(nb):  # a race-speed update may not jump across rolling
+                    if ridx[b] < 0:
+                        continue
+                    r = int(ridx[b])
+                    vt0 = info[b, AUX_VT]
+                    vt1 = vt0 - aux[b, RACE_R] * du[r]
+                    if vt0 * vt1 < 0.0 and abs(vt1) > aux[b, 7]:
+                        du[r] = vt0 / aux[b, RACE_R]  # land on v_t = 0
+                for i in range(k_unk):
+                    u[i] += du[i]
+            if not converged:
+                return NEWTON_FAILED
+            for i in range(m):
+                st.f[i] = fs[i]
+    if m > 0:
         for b in range(nb):
             if ridx[b] < 0:
                 continue

@@ -37,6 +37,7 @@ from rotordrop_cli.results.stream import HistoryWriter
 from rotordrop_cli.results.transient import TransientResult
 
 CHUNK = 2000  # steps per kernel call (progress and Ctrl-C granularity)
+CORRECTOR = 1  # fixed-point passes of the speed correction above 1 % speed tolerance
 MAX_RK4_SUBSTEPS = 10000  # per step; a stiffer contact is an error (use an implicit method)
 
 
@@ -232,7 +233,7 @@ def _advance(
         cfg = sk.Settings(
             dt, t_base, k0 + done, stride, opt.newton_rtol, opt.newton_atol,
             opt.newton_max_iter, w_ref, wd_ref, opt.speed_tolerance, opt.divergence_factor,
-            opt.stop_speed or 0.0,
+            opt.stop_speed or 0.0, CORRECTOR if opt.speed_tolerance > 0.01 else 0,
         )  # fmt: skip
         before = int(cnt.steps[0])
         if run.scheme.explicit:
