@@ -89,21 +89,25 @@ def forces_work(
     elastic energy 1/2 q1' sym(K_s(w1)) q1 at its end."""
     d = sup.dofs
     ns = d.shape[0]
+    const = sup.w.shape[0] == 1  # constant coefficients: the table itself, no copies
     work = 0.0
-    coefficients_at(sup, w0, K, C)
+    if not const:
+        coefficients_at(sup, w0, K, C)
+    Ka, Ca = (sup.K[0], sup.C[0]) if const else (K, C)
     for a in range(ns):
         f = 0.0
         for b in range(ns):
-            f += K[a, b] * q0[d[b]] + C[a, b] * v0[d[b]]
+            f += Ka[a, b] * q0[d[b]] + Ca[a, b] * v0[d[b]]
         work -= 0.5 * (q1[d[a]] - q0[d[a]]) * f
-    coefficients_at(sup, w1, K, C)
+    if not const:
+        coefficients_at(sup, w1, K, C)
     e = 0.0
     for a in range(ns):
         f = 0.0
         fk = 0.0
         for b in range(ns):
-            fk += K[a, b] * q1[d[b]]
-            f += C[a, b] * v1[d[b]]
+            fk += Ka[a, b] * q1[d[b]]
+            f += Ca[a, b] * v1[d[b]]
         work -= 0.5 * (q1[d[a]] - q0[d[a]]) * (f + fk)
         e += 0.5 * q1[d[a]] * fk
     return work, e

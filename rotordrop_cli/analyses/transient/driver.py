@@ -247,7 +247,7 @@ def _advance(
                 run.s_dofs, run.scheme, cfg, k, run.out, run.acc, cnt, phase.en, run.drop.stats,
             )  # fmt: skip
         done += int(cnt.steps[0]) - before
-        if status != sk.REFACTOR or int(cnt.n_out[0]) > len(run.out.t) // 2 - 2:
+        if status != sk.REFACTOR or int(cnt.n_out[0]) > 3 * (len(run.out.t) // 4) - 2:
             run.flush()  # a refactorization (every 1 % of speed in a spin-down) keeps rows
         if progress is not None:
             progress(float(st.t[0]))
@@ -352,7 +352,7 @@ def solve_transient(
     t_drop = opt.drop.time if dropped else 0.0
     t_unbalance = 0.0 if opt.initial == "steady" else t_drop  # steady: running before the drop
     loads = setup.load_vectors(model, opt, linear_preloads, dropped, t_drop, t_unbalance)
-    cap = 2 * (CHUNK // opt.output_stride + 2)  # rows of two chunks (flushes: _advance)
+    cap = 4 * (CHUNK // opt.output_stride + 2)  # rows of four chunks (flushes: _advance)
     n_axes = len(ambs.names)
     nb, m, n = len(aux), len(s_dofs), model.n_dof
     acc = sk.new_accumulators(sk.dims(n, 0, m, nb, n_axes))
