@@ -314,6 +314,7 @@ class Checkpointer:
 
     def save(self, run: Any, st: Any, k: int, w_ref: float, wd_ref: float) -> None:
         """Write the checkpoint of the run at grid index ``k`` (state on the grid)."""
+        run.flush()  # rows kept across refactorizations go to the history first
         hist = run.history
         rows = hist.n if hist is not None else 0
         start = self.segments[-1].stop if self.segments else 0

@@ -40,6 +40,7 @@ from rotordrop_cli.results.stream import HistoryWriter
 from rotordrop_cli.results.transient import TransientResult
 
 CHUNK = 2000  # steps per kernel call (progress and Ctrl-C granularity)
+CORRECTOR = 1  # fixed-point passes of the speed correction above 1 % speed tolerance
 MAX_RK4_SUBSTEPS = 10000  # per step; a stiffer contact is an error (use an implicit method)
 
 
@@ -241,7 +242,7 @@ def _advance(
         cfg = sk.Settings(
             dt, t_base, k0 + done, stride, opt.newton_rtol, opt.newton_atol,
             opt.newton_max_iter, w_ref, wd_ref, opt.speed_tolerance, opt.divergence_factor,
-            opt.stop_speed or 0.0,
+            opt.stop_speed or 0.0, CORRECTOR if opt.speed_tolerance > 0.01 else 0,
         )  # fmt: skip
         before = int(cnt.steps[0])
         if run.scheme.explicit:
@@ -255,7 +256,8 @@ def _advance(
                 run.s_dofs, run.scheme, cfg, k, run.out, run.acc, cnt, phase.en, run.drop.stats,
             )  # fmt: skip
         done += int(cnt.steps[0]) - before
-        run.flush()
+        if status != sk.REFACTOR or int(cnt.n_out[0]) > 3 * (len(run.out.t) // 4) - 2:
+            run.flush()  # a refactorization (every 1 % of speed in a spin-down) keeps rows
         if progress is not None:
             progress(float(st.t[0]))
         if status == sk.REFACTOR:
@@ -291,6 +293,7 @@ def _advance(
             return status
         if depth == 0 and run.ckpt is not None:  # on the grid, between chunks
             run.ckpt.after_chunk(run, st, k0 + done, w_ref, wd_ref)
+    run.flush()
     return sk.DONE
 
 
@@ -362,7 +365,7 @@ def solve_transient(
     t_drop = opt.drop.time if dropped else 0.0
     t_unbalance = 0.0 if opt.initial == "steady" else t_drop  # steady: running before the drop
     loads = setup.load_vectors(model, opt, linear_preloads, dropped, t_drop, t_unbalance)
-    cap = CHUNK // opt.output_stride + 2
+    cap = 4 * (CHUNK // opt.output_stride + 2)  # rows of four chunks (flushes: _advance)
     n_axes = len(ambs.names)
     nb, m, n = len(aux), len(s_dofs), model.n_dof
     acc = sk.new_accumulators(sk.dims(n, 0, m, nb, n_axes))
