@@ -254,6 +254,8 @@ def _plots(
             stem,
             static=result.static,
             units=units,
+            critical_map=result.results.get("critical_speed_map"),
+            temperature_limit=loaded.deck.assessment.max_temperature,
         )
         from rotordrop_cli.plots.thermal import write_thermal_plots
 

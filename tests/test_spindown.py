@@ -81,9 +81,32 @@ def test_short_spindown_stops_on_the_torque_balance(tmp_path: Path) -> None:
     _, opt, r, h = _run(tmp_path, FAST)
     _check_balance(5e-4, 6000 * RPM, opt, r, h)
     assert 0.4 < r.t_reached < 0.7
-    # the final window was never reached: the motion at the end is not a pass by default
-    assert r.verdict == "inconclusive"
-    assert any("stop speed before the final window" in x for x in r.verdict_reasons)
+    # the final window is measured back from the actual end (the stop), not from t_end
+    assert r.window[1] == r.t_reached
+    assert 0.1 <= r.window[1] - r.window[0] <= 0.1 + 0.025 + 2000 * 1e-5 + 1e-9
+    assert "motion at the end" in r.verdict_checked
+
+
+def test_final_window_of_a_stopped_run_matches_its_rows(tmp_path: Path) -> None:
+    """Window figures of a spin-down that stops early, against the full-rate rows
+    (output_stride 1) over [t_stop - duration, t_stop]: peak force, contact share, mean
+    radius, whirl turns (unwrapped journal angle)."""
+    _, _, r, h = _run(tmp_path, FAST + "output_stride = 1\n")
+    t = h["time"][:]
+    t0, t1 = r.window
+    m = (t > t0 + 1e-12) & (t <= t1 + 1e-12)
+    assert m.sum() == pytest.approx((t1 - t0) / 1e-5, abs=1)
+    for b, st in enumerate((7, 20)):
+        f = np.hypot(h["force_x"][:, b], h["force_y"][:, b])
+        assert r.window_force_max[b] == pytest.approx(f[m].max(), rel=1e-12)
+        assert r.contact_fraction[b] == pytest.approx(h["contact"][:, b][m].mean(), abs=1e-9)
+        xy = h["displacement"][:, st - 1, :]
+        radius = np.hypot(xy[:, 0], xy[:, 1])
+        assert r.final_radius[b] == pytest.approx(radius[m].mean(), rel=1e-6)
+        i0 = int(np.flatnonzero(m)[0]) - 1  # the row at the window start
+        ang = np.unwrap(np.arctan2(xy[i0:, 1], xy[i0:, 0])[: m.sum() + 1])
+        turns = (ang[-1] - ang[0]) / (2 * np.pi)
+        assert r.window_whirl_turns[b] == pytest.approx(turns, abs=1e-6)
 
 
 def test_thinning_keeps_the_statistics_bit_identical(tmp_path: Path) -> None:

@@ -21,6 +21,7 @@ from rotordrop_cli.plots.drop_orbits import plot_bearing_orbit, plot_station_orb
 from rotordrop_cli.plots.drop_spectrum import plot_spectrum
 from rotordrop_cli.plots.drop_speeds import plot_race_speed, plot_speed, race_bearings
 from rotordrop_cli.plots.drop_whirl import plot_whirl_ratio
+from rotordrop_cli.plots.spindown import write_spindown_plots
 from rotordrop_cli.results.history import TransientHistory
 from rotordrop_cli.results.transient import TransientResult
 from rotordrop_cli.results.types import StaticResult
@@ -50,6 +51,8 @@ def write_transient_plots(
     *,
     static: StaticResult | None = None,
     units: UnitSystem = "si",
+    critical_map: object = None,
+    temperature_limit: float | None = None,
 ) -> list[Path]:
     """Write the drop-transient PNGs; return the paths (none without a history).
 
@@ -58,7 +61,9 @@ def write_transient_plots(
     only) ``_race.png``; ``{stem}_speed.png``; per force-current AMB axis j (1-based, the
     order of ``amb_axes``) ``{stem}_amb{j}_currents.png`` and ``_force.png``.
     ``units``: the force and displacement axes of the orbit, force and response plots (the
-    others are SI).
+    others are SI). A spin-down (a run with an envelope, deck ``stop_speed``) adds the plots
+    of :func:`~rotordrop_cli.plots.spindown.write_spindown_plots`, with the critical speeds
+    of ``critical_map`` (the deck's critical speed map result) marked.
     """
     out_dir = Path(out_dir)
     paths: list[Path] = []
@@ -88,4 +93,14 @@ def write_transient_plots(
             fig = plot_amb_currents(model, hist, j, summary=result)
             paths.append(save(fig, f"{base}_currents.png"))
             paths.append(save(plot_amb_force(model, hist, j, summary=result), f"{base}_force.png"))
+    paths += write_spindown_plots(
+        model,
+        result,
+        hist,
+        out_dir,
+        stem,
+        critical_map=critical_map,
+        static_loads=static_loads(static, model),
+        limit=temperature_limit,
+    )
     return paths

@@ -114,6 +114,16 @@ class TransientResult:
     # friction torque and of the bearing drag + windage torque over the run [N m s]
     friction_impulse: float = 0.0
     drag_impulse: float = 0.0
+    # spin-down envelope (stop_speed runs, analyses/transient/end_window.py): per block of
+    # ~w/4 of the final window, full rate: end time, speed; per bearing peak force, mean
+    # normal force, share in contact, whirl ratio (whirl angle / spin angle over the block)
+    envelope_time: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    envelope_speed: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    envelope_force_max: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    envelope_normal_mean: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    envelope_contact: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    envelope_whirl_ratio: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    envelope_whirl_turns: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     UNITS = {
         "dt": "s",
         "t_reached": "s",
@@ -171,6 +181,13 @@ class TransientResult:
         "energy_residual": "1",
         "friction_impulse": "N*m*s",
         "drag_impulse": "N*m*s",
+        "envelope_time": "s",
+        "envelope_speed": "rad/s",
+        "envelope_force_max": "N",
+        "envelope_normal_mean": "N",
+        "envelope_contact": "1",
+        "envelope_whirl_ratio": "1",
+        "envelope_whirl_turns": "1",
     }
     DIMS = {
         **{
@@ -228,6 +245,18 @@ class TransientResult:
         "verdict_checked": ("criterion",),
         # energy audit
         "energy_terms": ("energy_term",),
+        "envelope_time": ("envelope_time",),
+        "envelope_speed": ("envelope_time",),
+        **{
+            k: ("envelope_time", "aux_bearing")
+            for k in (
+                "envelope_force_max",
+                "envelope_normal_mean",
+                "envelope_contact",
+                "envelope_whirl_ratio",
+                "envelope_whirl_turns",
+            )
+        },
         "energy": ("energy_term",),
         **{
             k: ("amb_axis",)

@@ -22,6 +22,7 @@ from rotordrop_cli.analyses import AnalysisError
 from rotordrop_cli.analyses.static import static_equilibrium
 from rotordrop_cli.analyses.transient import drop_setup, setup
 from rotordrop_cli.analyses.transient.assess import assessment_fields
+from rotordrop_cli.analyses.transient.end_window import EndWindow
 from rotordrop_cli.analyses.unbalance import synchronous_response
 from rotordrop_cli.deck.assessment import Assessment
 from rotordrop_cli.deck.transient import TransientAnalysis
@@ -76,6 +77,7 @@ class _Run:
     cache: dict = field(default_factory=dict)
     drop: drop_setup.Prepared | None = None  # drop assessment: full-rate statistics
     asmt: Assessment = field(default_factory=Assessment)
+    end_window: EndWindow | None = None  # stop_speed runs: the final window from the end
 
     def flush(self) -> None:
         k = int(self.cnt.n_out[0])
@@ -247,6 +249,8 @@ def _advance(
             )  # fmt: skip
         done += int(cnt.steps[0]) - before
         run.flush()
+        if run.end_window is not None:
+            run.end_window.after_chunk(run.drop.stats, float(st.t[0]), float(st.omega[0]))
         if progress is not None:
             progress(float(st.t[0]))
         if status == sk.REFACTOR:
@@ -366,6 +370,9 @@ def solve_transient(
     run.drop = drop_setup.prepare(
         model, opt, run.asmt, aux, speed, powered, t_drop, n_total * opt.dt
     )
+    if opt.stop_speed is not None:  # the run may end before t_end: window from its end
+        win = run.drop.stats.window
+        run.end_window = EndWindow.open(run.drop.stats, float(win[1] - win[0]), 0.0)
     phases = []
     if n_pre > 0:
         phases.append((n_pre, [True] * len(names)))
@@ -450,6 +457,8 @@ def solve_transient(
             "halvings; reduce dt or check the contact stiffness"
         )
     energy = _energy_audit(run, st, e_start)
+    if run.end_window is not None:
+        run.end_window.finish(run.drop.stats, float(st.t[0]), float(st.omega[0]))
     return _summarize(run, st, label, message, time.perf_counter() - wall, energy)
 
 
@@ -481,6 +490,16 @@ def _steady_start(model: RotorModel, st: Any, w0: float) -> tuple[np.ndarray, np
     st.q[:] += Q.real
     st.v[:] = (1j * w0 * Q).real
     return Z.real.copy(), amb_linear_system(model, w0).state_amb.copy()
+
+
+def _envelope_fields(run: _Run) -> dict[str, np.ndarray]:
+    """The spin-down envelope (stop_speed runs; analyses/transient/end_window.py)."""
+    if run.end_window is None:
+        nb = len(run.model.aux_bearings)
+        z = np.zeros((0, nb))
+        return {"envelope_force_max": z, "envelope_normal_mean": z, "envelope_contact": z,
+                "envelope_whirl_ratio": z, "envelope_whirl_turns": z}  # fmt: skip
+    return {f"envelope_{k}": v for k, v in run.end_window.envelope().items()}
 
 
 def _summarize(
@@ -533,5 +552,6 @@ def _summarize(
         energy_residual=float(energy["residual_rel"]),
         friction_impulse=float(acc.friction_impulse[0]),
         drag_impulse=float(acc.drag_impulse[0]),
+        **_envelope_fields(run),
         **assessed,
     )

@@ -264,7 +264,7 @@ def drop_verdict(
         if w.duration <= 0 and status == "ok":  # stopped before the final window: no pass
             missing.append(
                 f"{name}: motion at the end not checked (the run reached its stop speed "
-                "before the final window; assessment.window is measured back from t_end)"
+                "before one full final window, assessment.window, had passed)"
             )
             continue
         checked.add("motion at the end")
