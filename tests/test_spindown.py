@@ -165,3 +165,38 @@ def test_full_spindown_from_5000_rpm(tmp_path: Path) -> None:
     _check_balance(model.mass_properties.polar, 5000 * RPM, opt, r, h)
     assert 15.0 < r.t_reached < 20.0
     assert h["time"].shape[0] < 100_000
+
+
+@pytest.mark.parametrize(
+    ("status", "residual", "verdict"),
+    [("ok", 0.0, "pass"), ("ok", 5e-6, "pass"), ("ok", 0.02, "inconclusive"),
+     ("diverged", 0.9, "fail")],
+)  # fmt: skip
+def test_energy_created_by_the_numerics_never_passes(
+    status: str, residual: float, verdict: str
+) -> None:
+    """One settled bearing, every criterion met: the energy-audit residual decides. Above
+    ENERGY_LIMIT an ok run is inconclusive (the motion may be numerical), a diverged run
+    stays a fail and says its divergence may be numerical."""
+    from rotordrop_cli.analyses.transient.verdict import (
+        ENERGY_LIMIT,
+        Severity,
+        Window,
+        drop_verdict,
+    )
+    from rotordrop_cli.deck.assessment import Assessment, Rating
+
+    one, z = np.ones(1), np.zeros(1)
+    w = Window(0.1, z, one, z, 1e-4 * one, z, 100 * one, 90 * one, 110 * one, 100 * one, z)
+    sev = Severity(100 * one, 2 * one, one, 200 * one, np.zeros((1, 3)), z, z, z, z, z, z,
+                   z.astype(int), z, z)  # fmt: skip
+    motion = ("diverged",) if status == "diverged" else ("rolling/settled",)
+    v = drop_verdict(
+        status, ("a1",), motion, sev, w, [Rating(static_load=1e4)], Assessment(),
+        200 * one, z, z.astype(bool), z, residual,
+    )  # fmt: skip
+    assert v.verdict == verdict
+    energy = [x for x in v.reasons if x.startswith("energy audit")]
+    assert bool(energy) == (residual > ENERGY_LIMIT)
+    if energy:
+        assert "speed_tolerance" in energy[0]

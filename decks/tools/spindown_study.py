@@ -81,6 +81,11 @@ VARIANTS: dict[str, tuple[float, float, dict[str, Any], dict[str, Any]]] = {
     "tol1e-3": (30000, 3.0, {"speed_tolerance": 1e-3}, {}),
     "race_tol0": (30000, 3.0, {"speed_tolerance": 0.0}, {"race": RACE}),
     "race_dt2.5e-6": (30000, 3.0, {"dt": 2.5e-6}, {"race": RACE}),
+    "base_2.19": (30000, 2.19, {}, {}),
+    "wilson_2.19": (30000, 2.19, {"method": "wilson"}, {}),
+    "race_tol1e-3": (30000, 4.0, {"speed_tolerance": 1e-3}, {"race": RACE}),
+    "dt5e-6_tol1e-3": (30000, 3.0, {"dt": 5e-6, "speed_tolerance": 1e-3}, {}),
+    "base_1.8": (30000, 1.8, {}, {}),
     "wilson6": (30000, 6.0, {"method": "wilson"}, {}),
     "const15k_wilson": (
         15000,
@@ -150,6 +155,8 @@ def run(name: str) -> str:
             f" mean r {rad * 1e6:.1f} um, slip v mean {np.mean(vt[m]):+.2f} m/s,"
             f" N max {np.max(nf[m]):.0f} N mean {np.mean(nf[m]):.0f} N"
         )
+    en = dict(zip(r.energy_terms, np.round(r.energy, 4), strict=True))
+    lines.append(f"  energy audit [J]: {en}; relative residual {r.energy_residual:.2e}")
     # envelope of the normal force of bearing 1 per 0.1 s (growth of the vibration)
     edges = np.arange(0.0, te + 0.1, 0.1)
     env = [np.max(nf[(t >= a) & (t < a + 0.1)], initial=0.0) for a in edges]

@@ -24,8 +24,10 @@ def assessment_fields(
     asmt: Assessment,
     aux: np.ndarray,
     race_speed_max: np.ndarray,
+    energy_residual: float = 0.0,
 ) -> dict[str, Any]:
-    """TransientResult fields of the assessment (motion, verdict, severity, thermal)."""
+    """TransientResult fields of the assessment (motion, verdict, severity, thermal);
+    ``energy_residual``: the run's relative energy-audit residual (kernels/energy.py)."""
     ds = prep.stats
     names = tuple(a.name for a in model.aux_bearings)
     w = final_window(ds)
@@ -46,6 +48,7 @@ def assessment_fields(
         race_speed_max,
         aux[:, ck.RACE_J] > 0 if len(aux) else np.zeros(0, dtype=bool),
         t_max,
+        energy_residual,
     )
     n_t = int(ds.sample_n[0]) if thermal else 0
     return {

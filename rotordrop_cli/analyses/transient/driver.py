@@ -511,7 +511,9 @@ def _summarize(
     amb_peak = np.zeros(len(run.ambs.names))
     if run.history is not None and run.history.amb is not None and run.history.n:
         amb_peak = np.abs(run.history.amb[:, :, 3]).max(axis=0)
-    assessed = assessment_fields(run.drop, status, model, run.asmt, run.aux, race_max)
+    assessed = assessment_fields(
+        run.drop, status, model, run.asmt, run.aux, race_max, energy["residual_rel"]
+    )
     first = acc.t_first.copy()
     first[first < 0] = np.nan
     c = run.cnt

@@ -34,6 +34,10 @@ from rotordrop_cli.kernels.drop_stats import BACKWARD, FORWARD, DropStats
 
 FULL_CLEARANCE = 0.75  # mean radius / c of a full-clearance whirl
 SETTLED = ("no contact", "resting", "rolling/settled")
+#: energy created by the integration, relative to the energy moved, beyond which the run's
+#: motion is not trusted (average-acceleration Newmark closes the audit to < 1e-5 through
+#: impacts; a speed_tolerance too coarse for the run shows here first, README "Spin-down")
+ENERGY_LIMIT = 1e-3
 RPM = 30.0 / math.pi
 
 
@@ -227,8 +231,11 @@ def drop_verdict(
     race_speed_max: np.ndarray,
     free_race: np.ndarray,
     temperature_max: np.ndarray,
+    energy_residual: float = 0.0,
 ) -> Verdict:
-    """Pass / fail / inconclusive with every reason (module docstring)."""
+    """Pass / fail / inconclusive with every reason (module docstring). An energy-audit
+    residual above :data:`ENERGY_LIMIT` (energy created by the numerics) never passes: it
+    is a missing check of an "ok" run and a note on a failed one."""
     fails: list[str] = []
     missing: list[str] = [] if names else ["no auxiliary bearing to assess"]
     notes: list[str] = []
@@ -298,6 +305,13 @@ def drop_verdict(
                 )
     if not finished:  # only what the run did reach counts, plus why the rest is missing
         missing = [f"the run did not finish ({status})"]
+    if energy_residual > ENERGY_LIMIT:
+        why = (
+            f"energy audit: the integration created {energy_residual:.2g} of the energy "
+            f"moved (above {ENERGY_LIMIT:g}): the motion may be numerical (reduce "
+            "analyses.transient.speed_tolerance or dt)"
+        )
+        (missing if status == "ok" else notes).append(why)
     if fails:
         return Verdict(motion, "fail", tuple(fails + missing + notes), tuple(sorted(checked)))
     if missing:

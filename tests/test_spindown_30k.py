@@ -1,0 +1,132 @@
+"""The full spin-downs from 30 000 rpm and from the 50 000 rpm maximum
+(decks/scenarios/nedo_spindown_30k.toml, nedo_spindown_50k.toml) and the finding on the
+earlier 30 000 rpm divergence (README "Spin-down").
+
+Independent answers for the spin-down to rest on rolling races: the rotor's speed drop
+against the torque the races take, sum_b (R / R_r) [J_r w_b,end + int (T0_r tanh(w_b) +
+c_r w_b) dt] (the race equations integrated over the recorded race speeds, not the
+kernel's friction torque) plus the rotor drag and windage, 1 %; the time to stop in
+closed form for rolling races, J_tot dOmega/dt = -(a + b Omega + c Omega^2) with
+a = T0 + 2 T0_r, b = 2 c_r, c = c2, J_tot = J + 2 J_r, 1 %.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from rotordrop_cli.analyses.transient import solve_transient
+from rotordrop_cli.deck import load_deck
+from rotordrop_cli.model import compile_model
+from rotordrop_cli.results.stream import HistoryWriter
+
+SCEN = Path(__file__).resolve().parent.parent / "decks" / "scenarios"
+RPM = math.pi / 30
+C0 = 10e3  # N, decks/nedo.toml [assessment.ratings]
+J_R, T0_R, C_R = 2.7e-5, 0.02, 3e-5  # the decks' races
+T0, C2 = 0.02, 1e-7  # rotor drag and windage
+
+
+def _run(path: Path, tmp_path: Path, extra: str = ""):  # noqa: ANN202
+    if extra:
+        p = tmp_path / "variant.toml"
+        p.write_text(f'extends = "{path}"\n{extra}')
+        path = p
+    d = load_deck(path).deck
+    model = compile_model(d)
+    f = h5py.File(tmp_path / "run.h5", "w", driver="core", backing_store=False)
+    hist = HistoryWriter(f.create_group("h"), model.n_stations, len(model.aux_bearings), 0)
+    r = solve_transient(model, d.analyses.transient, hist, None, d.assessment)
+    return model, d, r, f["h"]
+
+
+@pytest.mark.parametrize("name", ["nedo_spindown_30k", "nedo_spindown_50k"])
+def test_decks_are_rotating_race_spindowns_with_thermal(name: str) -> None:
+    d = load_deck(SCEN / f"{name}.toml").deck
+    tr = d.analyses.transient
+    start = {"nedo_spindown_30k": 30000, "nedo_spindown_50k": 50000}[name]
+    assert tr.speed.kind == "coastdown" and tr.speed.start == pytest.approx(start * RPM)
+    assert tr.stop_speed == pytest.approx(300 * RPM)
+    assert tr.method == "wilson" and tr.speed_tolerance == 1e-3
+    for a in d.aux_bearings:
+        assert a.race is not None and a.race.inertia == J_R
+        assert a.race.drag_torque == T0_R and a.race.drag_viscous == C_R
+    assert d.assessment.thermal is not None and d.assessment.max_temperature == 150.0
+
+
+def _check_rolling_balance(model, r, h, w0: float) -> None:  # noqa: ANN001
+    assert r.status == "ok" and "stopped" in r.message, r.message
+    J = model.mass_properties.polar
+    t, w, race = h["time"][:], h["speed"][:], h["race_speed"][:]
+    assert t[-1] == r.t_reached
+    # bookkeeping (round-off) and the independent balance through the races (1 %)
+    assert J * (w0 - r.final_speed) == pytest.approx(r.friction_impulse + r.drag_impulse, 1e-9)
+    races = sum(
+        J_R * race[-1, b] + np.trapezoid(T0_R * np.tanh(race[:, b]) + C_R * race[:, b], t)
+        for b in range(2)
+    )  # R_r = R: the race radius defaults to the contact radius
+    drag = np.trapezoid(T0 * np.sign(w) + C2 * w * np.abs(w), t)
+    assert J * (w0 - r.final_speed) == pytest.approx(races + drag, rel=0.01)
+    # closed-form stop time for rolling races (1 %)
+    jt, a, b, c = J + 2 * J_R, T0 + 2 * T0_R, 2 * C_R, C2
+    s = math.sqrt(4 * a * c - b * b)
+
+    def f(x: float) -> float:
+        return 2 / s * math.atan((2 * c * x + b) / s)
+
+    assert r.t_reached == pytest.approx(jt * (f(w0) - f(r.final_speed)), rel=0.01)
+
+
+@pytest.mark.slow
+def test_30k_spindown_reaches_rest_on_the_torque_balance(tmp_path: Path) -> None:
+    """252.7 s simulated (~15 min of wall on 2 shared cores): to rest, on the balance; the
+    verdict is a fail on the race speed only (29700 rpm against the assumed grease limit
+    24000 rpm), every other criterion met (peaks below C0, rolling/settled at the end,
+    temperature below 150 degC)."""
+    model, d, r, h = _run(SCEN / "nedo_spindown_30k.toml", tmp_path)
+    _check_rolling_balance(model, r, h, 30000 * RPM)
+    assert 240 < r.t_reached < 265
+    assert r.verdict == "fail"
+    assert all("race speed" in x and "limiting speed 24000 rpm" in x for x in r.verdict_reasons)
+    assert np.all(r.peak_force < C0)
+    assert r.motion == ("rolling/settled", "rolling/settled")
+    assert "motion at the end" in r.verdict_checked
+    assert np.all(r.temperature_max > d.assessment.thermal.ambient)
+    assert np.all(r.temperature_max < d.assessment.max_temperature)
+    assert abs(r.energy_residual) < 1e-3
+
+
+# --- the finding: the earlier 30000 rpm divergence is the speed-tolerance correction ---
+FIXED_30K = (
+    '[analyses.transient]\nt_end = "3 s"\nmethod = "newmark"\nstop_speed = "300 rpm"\n'
+    'speed = { kind = "coastdown", start = "30000 rpm", drag_constant = "0.02 N*m", '
+    "drag_quadratic = 1e-7 }\n"
+)
+
+
+@pytest.mark.slow
+def test_fine_speed_tolerance_keeps_the_30k_coast_calm(tmp_path: Path) -> None:
+    """Fixed races, newmark dt 1e-5, speed_tolerance 1e-3: no whirl in 3 s, resting load,
+    the energy audit closed (README: residual -5.9e-6)."""
+    _, _, r, _ = _run(SCEN / "nedo_spindown.toml", tmp_path, FIXED_30K + "speed_tolerance = 1e-3\n")
+    assert r.status == "ok" and r.t_reached == pytest.approx(3.0)
+    assert np.all(r.window_force_max < 300.0)
+    assert abs(r.energy_residual) < 1e-4
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="at the default speed_tolerance 1 % the explicit right-hand-side gyroscopic "
+    "correction between refactorizations creates energy in a high-frequency shaft mode "
+    "(energy residual ~1 by 1.8 s) and the 30000 rpm fixed-race coast diverges ~2.2 s "
+    "after the drop (README 'Spin-down'); the fix belongs to the engine (kernels/newmark.py)",
+)
+def test_default_speed_tolerance_30k_coast(tmp_path: Path) -> None:
+    _, _, r, _ = _run(SCEN / "nedo_spindown.toml", tmp_path, FIXED_30K)
+    assert r.status == "ok"
+    assert abs(r.energy_residual) < 1e-3
