@@ -130,3 +130,44 @@ def test_default_speed_tolerance_30k_coast(tmp_path: Path) -> None:
     _, _, r, _ = _run(SCEN / "nedo_spindown.toml", tmp_path, FIXED_30K)
     assert r.status == "ok"
     assert abs(r.energy_residual) < 1e-3
+
+
+@pytest.fixture(scope="module")
+def run50k(tmp_path_factory: pytest.TempPathFactory):  # noqa: ANN201
+    return _run(SCEN / "nedo_spindown_50k.toml", tmp_path_factory.mktemp("s50"))
+
+
+@pytest.mark.slow
+def test_50k_spindown_fails_located(run50k) -> None:  # noqa: ANN001
+    """The honest answer from 50000 rpm: the backup bearings are overloaded within the
+    first second (README: Newton fails at 0.64 s, peaks 18-23 kN), a located fail."""
+    model, _, r, _ = run50k
+    assert r.status in ("diverged", "newton_failed")
+    assert r.t_reached < 5.0
+    assert f"t = {r.t_reached:.6g} s" in r.message
+    assert r.verdict == "fail"
+    assert np.any(r.peak_force > C0)
+    for b, a in enumerate(model.aux_bearings):
+        if r.peak_force[b] > C0:
+            assert any(
+                x.startswith(f"{a.name}: peak force") and "C0 = 10000 N" in x
+                for x in r.verdict_reasons
+            )
+    assert any(x.startswith("the run did not finish") for x in r.verdict_reasons)
+    # the coast-down bookkeeping holds up to the failure
+    J = model.mass_properties.polar
+    assert J * (50000 * RPM - r.final_speed) == pytest.approx(
+        r.friction_impulse + r.drag_impulse, rel=1e-9
+    )
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="from 50000 rpm the drop above the free-free mode (43152 rpm) throws the journals "
+    "into a backward whirl and Newton fails at ~0.64 s (peaks 18-23 kN, energy audit not "
+    "closed: possibly numerical); the spin-down to rest is not delivered (README 'Spin-down')",
+)
+def test_50k_spindown_reaches_rest(run50k) -> None:  # noqa: ANN001
+    _, _, r, _ = run50k
+    assert r.status == "ok" and "stopped" in r.message

@@ -118,10 +118,15 @@ def test_envelope_plot(spindown) -> None:  # noqa: ANN001
 def test_temperature_plot(spindown) -> None:  # noqa: ANN001
     r = spindown.transient
     assert r.temperature_time.size >= 2
-    fig = plot_spindown_temperature(spindown.model, r, spindown.history, 150.0)
+    peak = float(r.temperature.max())
+    fig = plot_spindown_temperature(spindown.model, r, spindown.history, peak + 1.0)
     ax = fig.axes[0]
     assert len(ax.lines) == 2 * 2 + 1  # hottest node and inner race per bearing, the limit
     assert ax.get_ylabel() == "temperature [\u00b0C]"
+    assert f"max {peak:.1f} \u00b0C" in ax.get_title(loc="left") + ax.get_title()
+    far = plot_spindown_temperature(spindown.model, r, spindown.history, 1e4).axes[0]
+    assert len(far.lines) == 4  # a far limit is only named
+    assert "limit 10000 \u00b0C" in far.get_title(loc="left") + far.get_title()
 
 
 def test_written_with_the_drop_plots(spindown, tmp_path: Path) -> None:  # noqa: ANN001

@@ -197,10 +197,14 @@ def plot_spindown_temperature(
     temp = np.asarray(result.temperature, dtype=float)
     for b, name in enumerate(result.aux_names):
         if temp.size:
-            ax.plot(t, temp[:, b].max(axis=1), "-", lw=1.5, label=f"{name}: hottest node")
-            ax.plot(t, temp[:, b, 1], "--", lw=1.0, label=f"{name}: inner race")
+            color = f"C{b}"
+            ax.plot(
+                t, temp[:, b].max(axis=1), "-", lw=1.5, color=color, label=f"{name}: hottest node"
+            )
+            ax.plot(t, temp[:, b, 1], ":", lw=1.2, color=color, label=f"{name}: inner race")
     peak = float(temp.max()) if temp.size else float("nan")
-    if limit is not None:
+    low = float(temp.min()) if temp.size else float("nan")
+    if limit is not None and limit < peak + 3.0 * max(peak - low, 1.0):  # else only named
         ax.axhline(limit, color="#b22222", ls="--", lw=1.0, label=f"limit {limit:g} \u00b0C")
     if hist is not None and hist.n:
         right = ax.twinx()
@@ -216,7 +220,8 @@ def plot_spindown_temperature(
     if limit is not None and temp.size and peak > limit:
         k = int(np.argmax(temp.max(axis=(1, 2)) > limit))
         over = f"ABOVE THE LIMIT from t = {sec(float(t[k]))}"
-    detail = join(f"max {peak:.1f} \u00b0C", over, run_note(result))
+    lim = f"limit {limit:g} \u00b0C" if limit is not None else ""
+    detail = join(f"max {peak:.1f} \u00b0C", lim, over, run_note(result))
     set_title(ax, model.title, "spin-down: backup-bearing temperature", detail)
     ax.legend(loc="upper left", fontsize=8, framealpha=0.9)
     return fig
