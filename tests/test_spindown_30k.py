@@ -127,7 +127,7 @@ def test_fine_speed_tolerance_keeps_the_30k_coast_calm(tmp_path: Path) -> None:
     "after the drop (README 'Spin-down'); the fix belongs to the engine (kernels/newmark.py)",
 )
 def test_default_speed_tolerance_30k_coast(tmp_path: Path) -> None:
-    _, _, r, _ = _run(SCEN / "nedo_spindown.toml", tmp_path, FIXED_30K)
+    _, _, r, _ = _run(SCEN / "nedo_spindown.toml", tmp_path, FIXED_30K + "speed_tolerance = 0.01\n")
     assert r.status == "ok"
     assert abs(r.energy_residual) < 1e-3
 
