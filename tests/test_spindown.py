@@ -27,10 +27,13 @@ RPM = math.pi / 30
 MU, R = 0.1, 0.0198  # decks/nedo.toml: friction coefficient, contact radius (both bearings)
 T0, C2 = 0.02, 1e-7  # the spin-down deck's bearing drag and windage
 
-# shortened variant: 6000 rpm, a light flywheel (J 5e-4 kg m^2): stops in ~0.55 s
+# shortened variant: 6000 rpm, a light flywheel (J 5e-4 kg m^2): stops in ~0.55 s; at the
+# default speed_tolerance 1 % (its 40x faster decel would refactor ~3000 times at the deck's
+# 1e-3; the balance checks here do not depend on it)
 FAST = """
 [analyses.transient]
 t_end = "2 s"
+speed_tolerance = 0.01
 speed = { kind = "coastdown", start = "6000 rpm", drag_constant = "0.02 N*m", \
 drag_quadratic = 1e-7, polar_inertia = "5e-4 kg*m^2" }
 """

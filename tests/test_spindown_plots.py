@@ -43,6 +43,7 @@ def spindown(tmp_path_factory: pytest.TempPathFactory):  # noqa: ANN201
     an["critical_speed_map"].update(n_points=12, mode_shape_stiffness=[], n_free_free=1)
     tr = an["transient"]
     tr["t_end"] = 2.0
+    tr["speed_tolerance"] = 0.01  # the light rotor: 1e-3 would refactor ~3000 times
     tr["speed"].update(start=6000 * RPM, polar_inertia=5e-4)
     tr["output_stride_after"] = {"time": 0.1, "stride": 100}
     d["aux_bearings"][0]["race"] = {"inertia": 2e-5, "drag_torque": 0.02}
