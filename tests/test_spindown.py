@@ -27,10 +27,13 @@ RPM = math.pi / 30
 MU, R = 0.1, 0.0198  # decks/nedo.toml: friction coefficient, contact radius (both bearings)
 T0, C2 = 0.02, 1e-7  # the spin-down deck's bearing drag and windage
 
-# shortened variant: 6000 rpm, a light flywheel (J 5e-4 kg m^2): stops in ~0.55 s
+# shortened variant: 6000 rpm, a light flywheel (J 5e-4 kg m^2): stops in ~0.55 s; at the
+# default speed_tolerance 1 % (its 40x faster decel would refactor ~3000 times at the deck's
+# 1e-3; the balance checks here do not depend on it)
 FAST = """
 [analyses.transient]
 t_end = "2 s"
+speed_tolerance = 0.01
 speed = { kind = "coastdown", start = "6000 rpm", drag_constant = "0.02 N*m", \
 drag_quadratic = 1e-7, polar_inertia = "5e-4 kg*m^2" }
 """
@@ -81,9 +84,32 @@ def test_short_spindown_stops_on_the_torque_balance(tmp_path: Path) -> None:
     _, opt, r, h = _run(tmp_path, FAST)
     _check_balance(5e-4, 6000 * RPM, opt, r, h)
     assert 0.4 < r.t_reached < 0.7
-    # the final window was never reached: the motion at the end is not a pass by default
-    assert r.verdict == "inconclusive"
-    assert any("stop speed before the final window" in x for x in r.verdict_reasons)
+    # the final window is measured back from the actual end (the stop), not from t_end
+    assert r.window[1] == r.t_reached
+    assert 0.1 <= r.window[1] - r.window[0] <= 0.1 + 0.025 + 2000 * 1e-5 + 1e-9
+    assert "motion at the end" in r.verdict_checked
+
+
+def test_final_window_of_a_stopped_run_matches_its_rows(tmp_path: Path) -> None:
+    """Window figures of a spin-down that stops early, against the full-rate rows
+    (output_stride 1) over [t_stop - duration, t_stop]: peak force, contact share, mean
+    radius, whirl turns (unwrapped journal angle)."""
+    _, _, r, h = _run(tmp_path, FAST + "output_stride = 1\n")
+    t = h["time"][:]
+    t0, t1 = r.window
+    m = (t > t0 + 1e-12) & (t <= t1 + 1e-12)
+    assert m.sum() == pytest.approx((t1 - t0) / 1e-5, abs=1)
+    for b, st in enumerate((7, 20)):
+        f = np.hypot(h["force_x"][:, b], h["force_y"][:, b])
+        assert r.window_force_max[b] == pytest.approx(f[m].max(), rel=1e-12)
+        assert r.contact_fraction[b] == pytest.approx(h["contact"][:, b][m].mean(), abs=1e-9)
+        xy = h["displacement"][:, st - 1, :]
+        radius = np.hypot(xy[:, 0], xy[:, 1])
+        assert r.final_radius[b] == pytest.approx(radius[m].mean(), rel=1e-6)
+        i0 = int(np.flatnonzero(m)[0]) - 1  # the row at the window start
+        ang = np.unwrap(np.arctan2(xy[i0:, 1], xy[i0:, 0])[: m.sum() + 1])
+        turns = (ang[-1] - ang[0]) / (2 * np.pi)
+        assert r.window_whirl_turns[b] == pytest.approx(turns, abs=1e-6)
 
 
 def test_thinning_keeps_the_statistics_bit_identical(tmp_path: Path) -> None:
@@ -142,3 +168,38 @@ def test_full_spindown_from_5000_rpm(tmp_path: Path) -> None:
     _check_balance(model.mass_properties.polar, 5000 * RPM, opt, r, h)
     assert 15.0 < r.t_reached < 20.0
     assert h["time"].shape[0] < 100_000
+
+
+@pytest.mark.parametrize(
+    ("status", "residual", "verdict"),
+    [("ok", 0.0, "pass"), ("ok", 5e-6, "pass"), ("ok", 0.02, "inconclusive"),
+     ("diverged", 0.9, "fail")],
+)  # fmt: skip
+def test_energy_created_by_the_numerics_never_passes(
+    status: str, residual: float, verdict: str
+) -> None:
+    """One settled bearing, every criterion met: the energy-audit residual decides. Above
+    ENERGY_LIMIT an ok run is inconclusive (the motion may be numerical), a diverged run
+    stays a fail and says its divergence may be numerical."""
+    from rotordrop_cli.analyses.transient.verdict import (
+        ENERGY_LIMIT,
+        Severity,
+        Window,
+        drop_verdict,
+    )
+    from rotordrop_cli.deck.assessment import Assessment, Rating
+
+    one, z = np.ones(1), np.zeros(1)
+    w = Window(0.1, z, one, z, 1e-4 * one, z, 100 * one, 90 * one, 110 * one, 100 * one, z)
+    sev = Severity(100 * one, 2 * one, one, 200 * one, np.zeros((1, 3)), z, z, z, z, z, z,
+                   z.astype(int), z, z)  # fmt: skip
+    motion = ("diverged",) if status == "diverged" else ("rolling/settled",)
+    v = drop_verdict(
+        status, ("a1",), motion, sev, w, [Rating(static_load=1e4)], Assessment(),
+        200 * one, z, z.astype(bool), z, residual,
+    )  # fmt: skip
+    assert v.verdict == verdict
+    energy = [x for x in v.reasons if x.startswith("energy audit")]
+    assert bool(energy) == (residual > ENERGY_LIMIT)
+    if energy:
+        assert "speed_tolerance" in energy[0]

@@ -107,6 +107,7 @@ class Saved:
     aux: np.ndarray
     cache_keys: list[tuple[float, float, float]]
     segments: list[Segment]
+    end_window: dict[str, np.ndarray] | None = None  # stop_speed runs (end_window.py)
 
     @property
     def phase(self) -> int:
@@ -195,7 +196,8 @@ def load(path: Path, folder: Path, ident: Identity) -> Saved:
                     strict=True,
                 )  # fmt: skip
             ]
-            saved = Saved(path, values, records, stats, f["aux"][()], keys, segments)  # type: ignore[arg-type]
+            ew = {k: d[()] for k, d in f["end_window"].items()} if "end_window" in f else None
+            saved = Saved(path, values, records, stats, f["aux"][()], keys, segments, ew)  # type: ignore[arg-type]
     except CheckpointError:
         raise
     except (KeyError, OSError, ValueError, TypeError, RuntimeError, IndexError) as exc:
@@ -345,6 +347,10 @@ class Checkpointer:
             for name in stats._fields:
                 g.create_dataset(name, data=getattr(stats, name))
             f.create_dataset("aux", data=run.aux)
+            if run.end_window is not None:
+                g = f.create_group("end_window")
+                for name, arr in run.end_window.to_arrays(stats).items():
+                    g.create_dataset(name, data=arr)
             keys = np.array(list(run.cache), dtype=float).reshape(-1, 3)
             f.create_dataset("cache_keys", data=keys)
             s = f.create_group("segments")
@@ -379,6 +385,10 @@ class Checkpointer:
         for name in stats._fields:
             _put(s, f"drop statistic '{name}'", getattr(stats, name), s.stats[name])
         _put(s, "contact table", run.aux, s.aux)
+        if (run.end_window is None) != (s.end_window is None):
+            raise _bad(s.path, "its final-window blocks do not match this run's stop_speed")
+        if run.end_window is not None:
+            run.end_window.load_arrays(s.end_window)  # type: ignore[arg-type]
         run.cache.clear()
         for key in s.cache_keys:
             build(*key)

@@ -25,6 +25,7 @@ from rotordrop_cli.analyses.static import static_equilibrium
 from rotordrop_cli.analyses.transient import drop_setup, setup
 from rotordrop_cli.analyses.transient.assess import assessment_fields
 from rotordrop_cli.analyses.transient.checkpoint import Checkpointer
+from rotordrop_cli.analyses.transient.end_window import EndWindow
 from rotordrop_cli.analyses.unbalance import synchronous_response
 from rotordrop_cli.deck.assessment import Assessment
 from rotordrop_cli.deck.transient import TransientAnalysis
@@ -84,6 +85,7 @@ class _Run:
     phase_index: int = 0
     phase_omega: float = 0.0  # speed at the start of the phase (its linear system)
     e_start: float | None = None
+    end_window: EndWindow | None = None  # stop_speed runs: the final window from the end
 
     def flush(self) -> None:
         k = int(self.cnt.n_out[0])
@@ -258,6 +260,8 @@ def _advance(
         done += int(cnt.steps[0]) - before
         if status != sk.REFACTOR or int(cnt.n_out[0]) > 3 * (len(run.out.t) // 4) - 2:
             run.flush()  # a refactorization (every 1 % of speed in a spin-down) keeps rows
+        if run.end_window is not None:
+            run.end_window.after_chunk(run.drop.stats, float(st.t[0]), float(st.omega[0]))
         if progress is not None:
             progress(float(st.t[0]))
         if status == sk.REFACTOR:
@@ -382,6 +386,9 @@ def solve_transient(
     run.drop = drop_setup.prepare(
         model, opt, run.asmt, aux, speed, powered, t_drop, n_total * opt.dt
     )
+    if opt.stop_speed is not None:  # the run may end before t_end: window from its end
+        win = run.drop.stats.window
+        run.end_window = EndWindow.open(run.drop.stats, float(win[1] - win[0]), 0.0)
     phases = []
     if n_pre > 0:
         phases.append((n_pre, [True] * len(names)))
@@ -479,6 +486,8 @@ def solve_transient(
             "halvings; reduce dt or check the contact stiffness"
         )
     energy = _energy_audit(run, st, e_start)
+    if run.end_window is not None:
+        run.end_window.finish(run.drop.stats, float(st.t[0]), float(st.omega[0]))
     return _summarize(run, st, label, message, time.perf_counter() - wall, energy)
 
 
@@ -512,6 +521,16 @@ def _steady_start(model: RotorModel, st: Any, w0: float) -> tuple[np.ndarray, np
     return Z.real.copy(), amb_linear_system(model, w0).state_amb.copy()
 
 
+def _envelope_fields(run: _Run) -> dict[str, np.ndarray]:
+    """The spin-down envelope (stop_speed runs; analyses/transient/end_window.py)."""
+    if run.end_window is None:
+        nb = len(run.model.aux_bearings)
+        z = np.zeros((0, nb))
+        return {"envelope_force_max": z, "envelope_normal_mean": z, "envelope_contact": z,
+                "envelope_whirl_ratio": z, "envelope_whirl_turns": z}  # fmt: skip
+    return {f"envelope_{k}": v for k, v in run.end_window.envelope().items()}
+
+
 def _summarize(
     run: _Run, st: Any, status: str, message: str, wall: float, energy: dict[str, float]
 ) -> TransientResult:
@@ -521,7 +540,9 @@ def _summarize(
     amb_peak = np.zeros(len(run.ambs.names))
     if run.history is not None and run.history.amb is not None and run.history.n:
         amb_peak = np.abs(run.history.amb[:, :, 3]).max(axis=0)
-    assessed = assessment_fields(run.drop, status, model, run.asmt, run.aux, race_max)
+    assessed = assessment_fields(
+        run.drop, status, model, run.asmt, run.aux, race_max, energy["residual_rel"]
+    )
     first = acc.t_first.copy()
     first[first < 0] = np.nan
     c = run.cnt
@@ -562,5 +583,6 @@ def _summarize(
         energy_residual=float(energy["residual_rel"]),
         friction_impulse=float(acc.friction_impulse[0]),
         drag_impulse=float(acc.drag_impulse[0]),
+        **_envelope_fields(run),
         **assessed,
     )
