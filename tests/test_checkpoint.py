@@ -425,3 +425,30 @@ def test_checkpoint_every_is_validated(tmp_path: Path) -> None:
     deck.write_text(TR_DROP.read_text() + 'checkpoint_every = "0 s"\n')
     with pytest.raises(DeckError, match="checkpoint_every must be > 0"):
         load_deck(deck)
+
+
+# ------------------------------------------------- a spin-down to stop_speed (end window)
+SPINDOWN = ROOT / "decks" / "scenarios" / "nedo_spindown.toml"
+
+
+def test_spindown_to_stop_speed_resumes_with_its_final_window_and_envelope(
+    tmp_path: Path,
+) -> None:
+    """A stop_speed run keeps rolling final-window blocks and envelope rows in the driver
+    (analyses/transient/end_window.py): they are part of the checkpoint, so the verdict's
+    motion at the end and the envelope of the resumed run are the uninterrupted run's."""
+    deck = tmp_path / "sd.toml"
+    deck.write_text(
+        f'extends = "{SPINDOWN}"\n[analyses.transient]\nt_end = "2 s"\n'
+        'speed_tolerance = 0.01\ncheckpoint_every = "0.1 s"\noutput_stride = 20\n'
+        'output_stride_after = { time = "0.2 s", stride = 200 }\n'
+        'speed = { kind = "coastdown", start = "6000 rpm", drag_constant = "0.02 N*m", '
+        'drag_quadratic = 1e-7, polar_inertia = "5e-4 kg*m^2" }\n'
+    )
+    ref = tmp_path / "ref" / "sd.h5"
+    r = rd.run(deck, ref).transient
+    assert "stopped" in r.message and len(r.envelope_time) > 4
+    out = tmp_path / "resumed" / "sd.h5"
+    saved = _interrupt_and_resume(deck, out, 0.3)
+    assert saved["t"] >= 0.1
+    assert_same_results(ref, out)
