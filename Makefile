@@ -12,7 +12,7 @@ REPORTS := $(patsubst decks/%.toml,reports/.%.done,$(DECKS)) \
            $(patsubst decks/scenarios/%.toml,reports/.%.done,$(SCENARIOS))
 
 .DEFAULT_GOAL := help
-.PHONY: help install run test test-slow test-all test-nojit schemas report calibrate bench lint clean
+.PHONY: help install run test test-slow test-long test-all test-nojit schemas report calibrate bench lint clean
 
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F ':.*## ' '{printf "  make %-10s %s\n", $$1, $$2}'
@@ -29,14 +29,17 @@ run: $(STAMP)  ## run the demo deck (decks/nedo.toml): HDF5 + plots in out/nedo/
 	$(BIN)/rotordrop run decks/nedo.toml --out out/nedo
 
 test: $(STAMP)  ## run the test suite (slow physics checks excluded), one worker per core
-	$(BIN)/pytest -q -n $(JOBS)
+	$(BIN)/pytest -q -n $(JOBS) --dist loadfile
 
 test-slow: $(STAMP)  ## run only the slow physics checks (paper drops, convergence; a few minutes)
-	$(BIN)/pytest -q -n $(JOBS) -m slow
+	$(BIN)/pytest -q -n $(JOBS) --dist loadfile -m slow
+
+test-long: $(STAMP)  ## the whole spin-downs (30000 rpm to rest: ~15 min; 50000 rpm; not in CI)
+	$(BIN)/pytest -q -n $(JOBS) --dist loadfile -m long
 
 test-all: $(STAMP)  ## the fast suite, then the slow physics checks (what CI runs)
-	$(BIN)/pytest -q -n $(JOBS)
-	$(BIN)/pytest -q -n $(JOBS) -m slow
+	$(BIN)/pytest -q -n $(JOBS) --dist loadfile
+	$(BIN)/pytest -q -n $(JOBS) --dist loadfile -m slow
 
 test-nojit: $(STAMP)  ## run the suite with numba JIT disabled (pure-Python kernels)
 	NUMBA_DISABLE_JIT=1 $(BIN)/pytest -q

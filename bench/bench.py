@@ -177,8 +177,8 @@ def spindown_task(repeat: int) -> dict[str, Any]:
         update={"start": 6000 * 3.141592653589793 / 30, "polar_inertia": 5e-4}
     )
     opt = deck.analyses.transient.model_copy(
-        update={"t_end": 2.0, "speed": sp, "output_stride_after": None}
-    )
+        update={"t_end": 2.0, "speed": sp, "output_stride_after": None, "speed_tolerance": 0.01}
+    )  # 1 %: the deck's 1e-3 would refactor ~3000 times on this 40x lighter rotor
 
     def run() -> Any:
         f = h5py.File("spindown.h5", "w", driver="core", backing_store=False)

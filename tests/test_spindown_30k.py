@@ -19,7 +19,7 @@ import h5py
 import numpy as np
 import pytest
 
-from rotordrop_cli.analyses.transient import solve_transient
+from rotordrop_cli.analyses.transient import driver, solve_transient
 from rotordrop_cli.deck import load_deck
 from rotordrop_cli.model import compile_model
 from rotordrop_cli.results.stream import HistoryWriter
@@ -81,7 +81,7 @@ def _check_rolling_balance(model, r, h, w0: float) -> None:  # noqa: ANN001
     assert r.t_reached == pytest.approx(jt * (f(w0) - f(r.final_speed)), rel=0.01)
 
 
-@pytest.mark.slow
+@pytest.mark.long
 def test_30k_spindown_reaches_rest_on_the_torque_balance(tmp_path: Path) -> None:
     """252.7 s simulated (~15 min of wall on 2 shared cores): to rest, on the balance; the
     verdict is a fail on the race speed only (29700 rpm against the assumed grease limit
@@ -119,17 +119,30 @@ def test_fine_speed_tolerance_keeps_the_30k_coast_calm(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    reason="at the default speed_tolerance 1 % the explicit right-hand-side gyroscopic "
-    "correction between refactorizations creates energy in a high-frequency shaft mode "
-    "(energy residual ~1 by 1.8 s) and the 30000 rpm fixed-race coast diverges ~2.2 s "
-    "after the drop (README 'Spin-down'); the fix belongs to the engine (kernels/newmark.py)",
-)
-def test_default_speed_tolerance_30k_coast(tmp_path: Path) -> None:
+@pytest.mark.parametrize("tol", [0.01, 0.05])
+def test_corrected_speed_tolerance_keeps_the_30k_coast_calm(tmp_path: Path, tol: float) -> None:
+    """The fixed-point pass of the speed correction (kernels/newmark.py, every tolerance
+    since the spin-down finding) closes the energy audit at the default 1 % and at 5 %:
+    calm for 3 s like the 1e-3 run (README 'Spin-down')."""
+    _, _, r, _ = _run(
+        SCEN / "nedo_spindown.toml", tmp_path, FIXED_30K + f"speed_tolerance = {tol}\n"
+    )
+    assert r.status == "ok" and r.t_reached == pytest.approx(3.0)
+    assert np.all(r.window_force_max < 300.0)
+    assert abs(r.energy_residual) < 1e-4
+
+
+@pytest.mark.slow
+def test_predictor_alone_creates_energy_in_the_30k_coast(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The finding: with the correction at the predicted state only (no fixed-point pass)
+    the 1 % coast creates energy in a high-frequency shaft mode and diverges ~2.1 s after
+    the drop in a backward whirl (energy residual ~0.5-1)."""
+    monkeypatch.setattr(driver, "CORRECTOR", 0)
     _, _, r, _ = _run(SCEN / "nedo_spindown.toml", tmp_path, FIXED_30K + "speed_tolerance = 0.01\n")
-    assert r.status == "ok"
-    assert abs(r.energy_residual) < 1e-3
+    assert r.status == "diverged" and 1.5 < r.t_reached < 3.0
+    assert abs(r.energy_residual) > 0.2
 
 
 @pytest.fixture(scope="module")
@@ -137,7 +150,7 @@ def run50k(tmp_path_factory: pytest.TempPathFactory):  # noqa: ANN201
     return _run(SCEN / "nedo_spindown_50k.toml", tmp_path_factory.mktemp("s50"))
 
 
-@pytest.mark.slow
+@pytest.mark.long
 def test_50k_spindown_fails_located(run50k) -> None:  # noqa: ANN001
     """The honest answer from 50000 rpm: the backup bearings are overloaded within the
     first second (README: Newton fails at 0.64 s, peaks 18-23 kN), a located fail."""
@@ -161,7 +174,7 @@ def test_50k_spindown_fails_located(run50k) -> None:  # noqa: ANN001
     )
 
 
-@pytest.mark.slow
+@pytest.mark.long
 @pytest.mark.xfail(
     strict=True,
     reason="from 50000 rpm the drop above the free-free mode (43152 rpm) throws the journals "

@@ -41,7 +41,7 @@ from rotordrop_cli.results.stream import HistoryWriter
 from rotordrop_cli.results.transient import TransientResult
 
 CHUNK = 2000  # steps per kernel call (progress and Ctrl-C granularity)
-CORRECTOR = 1  # fixed-point passes of the speed correction above 1 % speed tolerance
+CORRECTOR = 1  # fixed-point passes of the speed and support correction (every tolerance)
 MAX_RK4_SUBSTEPS = 10000  # per step; a stiffer contact is an error (use an implicit method)
 
 
@@ -244,7 +244,7 @@ def _advance(
         cfg = sk.Settings(
             dt, t_base, k0 + done, stride, opt.newton_rtol, opt.newton_atol,
             opt.newton_max_iter, w_ref, wd_ref, opt.speed_tolerance, opt.divergence_factor,
-            opt.stop_speed or 0.0, CORRECTOR if opt.speed_tolerance > 0.01 else 0,
+            opt.stop_speed or 0.0, CORRECTOR,
         )  # fmt: skip
         before = int(cnt.steps[0])
         if run.scheme.explicit:
@@ -493,13 +493,15 @@ def solve_transient(
 
 def _energy_audit(run: _Run, st: Any, e_start: float | None) -> dict[str, float]:
     """Terms of the energy balance and its residual E(t) - E(0) - sum W (absolute, and
-    relative to the energy that moved: sum |W| + |E(0)| + |E(t)|)."""
+    relative to the energy that moved: sum |W| + |E(0)| + |E(t)| + the kinetic energy at
+    the end, which a free fall trades with gravity's potential while E stays ~0)."""
     acc = run.acc
     terms = {name: float(getattr(acc, name)[0]) for name in sk.ENERGY_TERMS}
     e0 = 0.0 if e_start is None else e_start
     e1 = energy_of(run, st) if e_start is not None else 0.0
     residual = e1 - e0 - sum(terms.values())
-    scale = sum(abs(v) for v in terms.values()) + abs(e0) + abs(e1)
+    kinetic = float(0.5 * st.v @ run.model.M @ st.v) if e_start is not None else 0.0
+    scale = sum(abs(v) for v in terms.values()) + abs(e0) + abs(e1) + kinetic
     return {
         **terms,
         "e_start": e0,
