@@ -51,7 +51,8 @@ def test_decks_are_rotating_race_spindowns_with_thermal(name: str) -> None:
     start = {"nedo_spindown_30k": 30000, "nedo_spindown_50k": 50000}[name]
     assert tr.speed.kind == "coastdown" and tr.speed.start == pytest.approx(start * RPM)
     assert tr.stop_speed == pytest.approx(300 * RPM)
-    assert tr.method == "wilson" and tr.speed_tolerance == 1e-3
+    numerics = {"nedo_spindown_30k": ("newmark", 0.01), "nedo_spindown_50k": ("wilson", 1e-3)}
+    assert (tr.method, tr.speed_tolerance) == numerics[name]
     for a in d.aux_bearings:
         assert a.race is not None and a.race.inertia == J_R
         assert a.race.drag_torque == T0_R and a.race.drag_viscous == C_R
