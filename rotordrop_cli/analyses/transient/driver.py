@@ -7,7 +7,8 @@ linear system), refactorization when the spin speed has moved by ``speed_toleran
 the bearing and AMB coefficients at the new speed), halving a step whose Newton iteration
 failed (its sub-steps never become output rows), RK4 sub-step counts, streaming output,
 progress, Ctrl-C, divergence, the energy audit's start and end, and the resumable
-checkpoints between chunks (:mod:`.checkpoint`: written and restored there).
+checkpoints between chunks (:mod:`.checkpoint`: written and restored there). What a
+finished run reports (energy audit, result record) is :mod:`.outcome`.
 """
 
 from __future__ import annotations
@@ -22,8 +23,7 @@ import numpy as np
 
 from rotordrop_cli.analyses import AnalysisError
 from rotordrop_cli.analyses.static import static_equilibrium
-from rotordrop_cli.analyses.transient import drop_setup, setup
-from rotordrop_cli.analyses.transient.assess import assessment_fields
+from rotordrop_cli.analyses.transient import drop_setup, outcome, setup
 from rotordrop_cli.analyses.transient.checkpoint import Checkpointer
 from rotordrop_cli.analyses.transient.end_window import EndWindow
 from rotordrop_cli.analyses.unbalance import synchronous_response
@@ -314,18 +314,6 @@ def _stride_schedule(opt: TransientAnalysis, stride: int, k: int, n: int) -> tup
     return stride, min(n, k_switch - k)
 
 
-def energy_of(run: _Run, st: Any) -> float:
-    """E = 1/2 v'Mv + 1/2 q'K q - F_g'q + stored support and contact energy."""
-    model = run.model
-    base = run.loads.base.copy()
-    base[model.pinned] = 0.0
-    q, v = st.q, st.v
-    return float(
-        0.5 * v @ model.M @ v + 0.5 * q @ model.K @ q - base @ q
-        + st.e_bearings[0] + st.e_amb[0] + st.e_contact[0]
-    )  # fmt: skip
-
-
 def solve_transient(
     model: RotorModel,
     opt: TransientAnalysis,
@@ -447,7 +435,7 @@ def solve_transient(
             else:
                 _consistent_acceleration(run, ls, st, phase, first=e_start is None)
                 if e_start is None:
-                    e_start = energy_of(run, st)
+                    e_start = outcome.energy_of(run, st)
             run.phase_index, run.phase_omega, run.e_start = ip, w_phase, e_start
             status = _advance(
                 run, phase, st, 0.0, opt.dt, k_start, k_grid + n_steps - k_start,
@@ -485,30 +473,10 @@ def solve_transient(
             f"Newton failed at t = {st.t[0]:.6g} s after {opt.max_halvings} step "
             "halvings; reduce dt or check the contact stiffness"
         )
-    energy = _energy_audit(run, st, e_start)
+    energy = outcome.energy_audit(run, st, e_start)
     if run.end_window is not None:
         run.end_window.finish(run.drop.stats, float(st.t[0]), float(st.omega[0]))
-    return _summarize(run, st, label, message, time.perf_counter() - wall, energy)
-
-
-def _energy_audit(run: _Run, st: Any, e_start: float | None) -> dict[str, float]:
-    """Terms of the energy balance and its residual E(t) - E(0) - sum W (absolute, and
-    relative to the energy that moved: sum |W| + |E(0)| + |E(t)| + the kinetic energy at
-    the end, which a free fall trades with gravity's potential while E stays ~0)."""
-    acc = run.acc
-    terms = {name: float(getattr(acc, name)[0]) for name in sk.ENERGY_TERMS}
-    e0 = 0.0 if e_start is None else e_start
-    e1 = energy_of(run, st) if e_start is not None else 0.0
-    residual = e1 - e0 - sum(terms.values())
-    kinetic = float(0.5 * st.v @ run.model.M @ st.v) if e_start is not None else 0.0
-    scale = sum(abs(v) for v in terms.values()) + abs(e0) + abs(e1) + kinetic
-    return {
-        **terms,
-        "e_start": e0,
-        "e_end": e1,
-        "residual": residual,
-        "residual_rel": residual / scale if scale > 0 else 0.0,
-    }
+    return outcome.summarize(run, st, label, message, time.perf_counter() - wall, energy)
 
 
 def _steady_start(model: RotorModel, st: Any, w0: float) -> tuple[np.ndarray, np.ndarray]:
@@ -521,70 +489,3 @@ def _steady_start(model: RotorModel, st: Any, w0: float) -> tuple[np.ndarray, np
     st.q[:] += Q.real
     st.v[:] = (1j * w0 * Q).real
     return Z.real.copy(), amb_linear_system(model, w0).state_amb.copy()
-
-
-def _envelope_fields(run: _Run) -> dict[str, np.ndarray]:
-    """The spin-down envelope (stop_speed runs; analyses/transient/end_window.py)."""
-    if run.end_window is None:
-        nb = len(run.model.aux_bearings)
-        z = np.zeros((0, nb))
-        return {"envelope_force_max": z, "envelope_normal_mean": z, "envelope_contact": z,
-                "envelope_whirl_ratio": z, "envelope_whirl_turns": z}  # fmt: skip
-    return {f"envelope_{k}": v for k, v in run.end_window.envelope().items()}
-
-
-def _summarize(
-    run: _Run, st: Any, status: str, message: str, wall: float, energy: dict[str, float]
-) -> TransientResult:
-    model, opt, acc = run.model, run.opt, run.acc
-    clearance = np.array([a.clearance for a in model.aux_bearings])
-    race_max = acc.race_max.copy()
-    amb_peak = np.zeros(len(run.ambs.names))
-    if run.history is not None and run.history.amb is not None and run.history.n:
-        amb_peak = np.abs(run.history.amb[:, :, 3]).max(axis=0)
-    assessed = assessment_fields(
-        run.drop, status, model, run.asmt, run.aux, race_max, energy["residual_rel"]
-    )
-    first = acc.t_first.copy()
-    first[first < 0] = np.nan
-    c = run.cnt
-    return TransientResult(
-        status=status,
-        message=message,
-        method=opt.method,
-        dt=opt.dt,
-        t_reached=float(st.t[0]),
-        aux_names=tuple(a.name for a in model.aux_bearings),
-        aux_stations=np.array([a.station for a in model.aux_bearings], dtype=int),
-        clearance=clearance,
-        peak_force=acc.peak.copy(),
-        peak_time=acc.t_peak.copy(),
-        max_radius=acc.r_max.copy(),
-        max_penetration=acc.delta_max.copy(),
-        first_contact=first,
-        impacts=acc.impacts.astype(int),
-        friction_energy=acc.e_friction.copy(),
-        final_speed=float(st.omega[0]),
-        race_speed_max=race_max,
-        amb_axes=run.ambs.names,
-        amb_capacity=run.ambs.capacity,
-        amb_bias_p=run.ambs.bias_p,
-        amb_bias_n=run.ambs.bias_n,
-        amb_ks=run.ambs.ks,
-        amb_ki=run.ambs.ki,
-        amb_peak_force=amb_peak,
-        steps=int(c.steps[0]),
-        newton_iterations=int(c.newton_total[0]),
-        newton_max_iterations=int(c.newton_max[0]),
-        halvings=run.halvings,
-        factorizations=run.factorizations,
-        rk4_substeps=run.rk4_substeps,
-        wall_time=wall,
-        energy_terms=tuple(energy),
-        energy=np.array(list(energy.values())),
-        energy_residual=float(energy["residual_rel"]),
-        friction_impulse=float(acc.friction_impulse[0]),
-        drag_impulse=float(acc.drag_impulse[0]),
-        **_envelope_fields(run),
-        **assessed,
-    )
