@@ -212,8 +212,8 @@ class TransientAnalysis(Strict):
         le=0.05,
         description="Refactor the effective matrix when speed moved by this "
         "fraction, 0-0.05 (the change of the gyroscopic terms and of the bearing and AMB "
-        "coefficients since is applied on the right-hand side; above 0.01 evaluated at the "
-        "solved state by a fixed-point pass, one more solve per step)",
+        "coefficients since is applied on the right-hand side, predicted and corrected at the "
+        "solved state by a fixed-point pass: one more solve per step while the speed changes)",
     )
     contact_ramp: Length = Field(
         1e-6, ge=0, description="Contact damping ramps in over this penetration (0 = jump)"
