@@ -166,6 +166,25 @@ class OutputThinning(Strict):
         return self
 
 
+class AdaptiveStep(Strict):
+    """Step size control (newmark): steps of dt x 2^j up to ``dt_max``, from a local error
+    estimate of every step (README "Adaptive time stepping")."""
+
+    dt_max: Time = Field(description="Largest step; dt_max / dt a power of two (2 .. 64)")
+    tolerance: Real = Field(
+        1e-4,
+        gt=0,
+        le=0.1,
+        description="Local displacement error allowed per step at the journals (contact and "
+        "AMB DOFs), as a fraction of the smallest auxiliary-bearing clearance: "
+        "|beta - 1/6| dt^2 max|a_n+1 - a_n| (Zienkiewicz-Xie); a step above it is redone "
+        "at half the step, and the step doubles after calm_steps steps below tolerance / 16",
+    )
+    calm_steps: Int = Field(
+        50, ge=1, description="Steps below tolerance / 16 before the step doubles"
+    )
+
+
 class TransientAnalysis(Strict):
     """Nonlinear drop transient (paper eq. 29-45)."""
 
@@ -178,6 +197,11 @@ class TransientAnalysis(Strict):
     output_stride: Int = Field(10, ge=1, description="Store every N-th step")
     output_stride_after: OutputThinning | None = Field(
         None, description="A larger stride from a time on (long runs, spin-downs)"
+    )
+    adaptive: AdaptiveStep | None = Field(
+        None,
+        description="Step size control between dt and adaptive.dt_max (newmark only); "
+        "default: the fixed step dt",
     )
     checkpoint_every: Time | None = Field(
         None,
@@ -230,6 +254,8 @@ class TransientAnalysis(Strict):
             raise ValueError(f"dt must be > 0 (got {self.dt:g} s)")
         if self.dt > self.t_end:
             raise ValueError(f"dt ({self.dt:g} s) is larger than the run (t_end {self.t_end:g} s)")
+        if self.adaptive is not None:
+            self._check_adaptive(self.adaptive)
         if self.checkpoint_every is not None and not self.checkpoint_every > 0:
             raise ValueError(f"checkpoint_every must be > 0 (got {self.checkpoint_every:g} s)")
         if self.stop_speed is not None:
@@ -242,6 +268,30 @@ class TransientAnalysis(Strict):
                     f"({abs(start):g} rad/s)"
                 )
         return self
+
+    def _check_adaptive(self, ad: AdaptiveStep) -> None:
+        if self.method != "newmark":
+            raise ValueError(
+                f"adaptive: step size control needs method = 'newmark' (its local error "
+                f"estimate), not '{self.method}'"
+            )
+        ratio = ad.dt_max / self.dt
+        r = round(ratio)
+        if not (abs(ratio - r) <= 1e-9 * ratio and r in RATIOS):
+            raise ValueError(
+                f"adaptive.dt_max ({ad.dt_max:g} s) must be dt ({self.dt:g} s) times 2, 4, 8, "
+                f"16, 32 or 64 (got {ratio:g})"
+            )
+        if ad.dt_max > self.t_end:
+            raise ValueError(f"adaptive.dt_max ({ad.dt_max:g} s) is longer than t_end")
+
+    @property
+    def max_ratio(self) -> int:
+        """dt_max / dt (1: the fixed step)."""
+        return 1 if self.adaptive is None else round(self.adaptive.dt_max / self.dt)
+
+
+RATIOS = (2, 4, 8, 16, 32, 64)  # allowed dt_max / dt
 
 
 def _start_speed(sp: ConstantSpeed | LinearSpeed | CoastDown | TableSpeed) -> float:

@@ -52,11 +52,15 @@ from rotordrop_cli.kernels.linalg import (
     csr_matvec_add,
     small_solve,
 )
-from rotordrop_cli.kernels.state import AUX_T, AUX_VT, Output, copy_into, record_step
+from rotordrop_cli.kernels.state import AUX_N, AUX_T, AUX_VT, Output, copy_into, record_step
 from rotordrop_cli.kernels.supports import Supports, subtract_change
 
 # status codes (step and chunk)
 DONE, REFACTOR, NEWTON_FAILED, DIVERGED, NEED_SUBSTEPS, STOPPED = 0, 1, 2, 3, 4, 5
+# adaptive step: the trial step was rolled back (error too large / a contact closed or
+# opened: back to dt) or the step may double
+DT_REDUCE, DT_GROW, DT_EVENT = 6, 7, 8
+CALM = 1.0 / 16.0  # a step counts as calm below this fraction of the error tolerance
 
 
 class Scheme(NamedTuple):
@@ -101,6 +105,10 @@ class Settings(NamedTuple):
     div: float  # divergence factor x clearance
     stop_speed: float = 0.0  # STOPPED once |Omega| < stop_speed (0: never; a spin-down)
     corrector: int = 0  # fixed-point passes of the speed/support correction (0: predictor)
+    err_tol: float = 0.0  # adaptive: local error bound per step at the s_dofs [m] (0: off)
+    shrink: int = 0  # adaptive: 1 = a step above err_tol is rolled back (DT_REDUCE)
+    grow: int = 0  # adaptive: 1 = DT_GROW after calm_steps calm steps at an even k
+    calm_steps: int = 0
 
 
 class Implicit(NamedTuple):
@@ -523,7 +531,14 @@ def implicit_chunk(
     ds: drop_stats.DropStats,
 ) -> int:
     """Advance up to ``n_steps`` steps; return a status code (the state is that of the last
-    accepted step: a failed trial step is rolled back, AMB events included)."""
+    accepted step: a failed trial step is rolled back, AMB events included).
+
+    Adaptive steps (``cfg.err_tol`` > 0), when ``cfg.shrink`` (the step is above dt): a
+    step in which a contact closes or opens is rolled back (DT_EVENT: impacts and lift-offs
+    at dt), one whose local error estimate exceeds the tolerance too (DT_REDUCE); after
+    ``cfg.calm_steps`` consecutive calm steps (below CALM x tolerance, no contact change)
+    ending at an even k, DT_GROW (when ``cfg.grow``).
+    """
     for i in range(n_steps):
         k = cfg.k0 + i + 1
         t1 = cfg.t_base + k * cfg.dt
@@ -532,6 +547,16 @@ def implicit_chunk(
         if status != DONE:
             copy_into(bk, st)
             return status
+        calm = False
+        if cfg.err_tol > 0.0:
+            event = contact_changed(wk.info, ds.touching)
+            err = local_error(st, bk, s_dofs, aux, sch.beta, cfg.dt)
+            if cfg.shrink and (event or err > cfg.err_tol):
+                copy_into(bk, st)
+                cnt.calm[0] = 0
+                return DT_EVENT if event else DT_REDUCE
+            calm = err < CALM * cfg.err_tol and not event
+            cnt.calm[0] = cnt.calm[0] + 1 if calm else 0
         energy_step(bk, st, en, ld, aux, wk, acc)
         speed_balance(
             sp, bk.omega[0], bk.torque[0], st.omega[0], st.torque[0], cfg.dt, True,
@@ -549,4 +574,36 @@ def implicit_chunk(
         w_ref = cfg.omega_ref
         if abs(st.omega[0] - w_ref) > cfg.speed_tol * max(abs(w_ref), 1.0):
             return REFACTOR
+        if calm and cfg.grow and cnt.calm[0] >= cfg.calm_steps and k % 2 == 0:
+            cnt.calm[0] = 0
+            return DT_GROW
     return DONE
+
+
+@kernel
+def contact_changed(info: np.ndarray, touching: np.ndarray) -> bool:
+    """Whether a contact closed or opened in the step (normal force vs the last step's)."""
+    for b in range(touching.shape[0]):
+        if (info[b, AUX_N] > 0.0) != (touching[b] > 0.0):
+            return True
+    return False
+
+
+@kernel
+def local_error(
+    st: Any, bk: Any, s_dofs: np.ndarray, aux: np.ndarray, beta: float, dt: float
+) -> float:
+    """Local error estimate of a step at the journals, in m: the Newmark displacement
+    error |beta - 1/6| dt^2 max |a_n+1 - a_n| at the contact and AMB DOFs (Zienkiewicz &
+    Xie 1991) and, for rotating races (backward Euler, first order), the slip distance the
+    race-speed error makes in the step, R_r dt^2 / 2 |w'_n+1 - w'_n|."""
+    da = 0.0
+    for i in range(s_dofs.shape[0]):
+        j = s_dofs[i]
+        da = max(da, abs(st.a[j] - bk.a[j]))
+    err = abs(beta - 1.0 / 6.0) * dt * dt * da
+    for b in range(aux.shape[0]):
+        if aux[b, RACE_J] > 0.0:
+            e_r = 0.5 * dt * dt * aux[b, RACE_R] * abs(st.race_a[b] - bk.race_a[b])
+            err = max(err, e_r)
+    return err

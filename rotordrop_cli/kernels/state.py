@@ -85,6 +85,7 @@ COUNTER_LAYOUT: tuple[tuple[str, Shape], ...] = (
     ("newton_max", (1,)),
     ("n_out", (1,)),  # rows in the output buffer
     ("rk4_needed", (1,)),  # sub-steps the RK4 path asked for (status NEED_SUBSTEPS)
+    ("calm", (1,)),  # adaptive step: consecutive steps below the calm error level
 )
 
 #: preallocated work arrays of the step kernels (no allocation inside the time loop)

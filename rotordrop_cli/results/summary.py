@@ -277,9 +277,22 @@ def _transient(g: h5py.Group) -> dict[str, Any]:
         "newton_iterations": int(g["newton_iterations"][()]),
         "step_halvings": int(g["halvings"][()]),
         "factorizations": int(g["factorizations"][()]),
+        **_step_sizes(g),
         "wall_time_s": wall,
         "steps_per_second": steps / wall if wall > 0 else None,
         **_energy_audit(g),
+    }
+
+
+def _step_sizes(g: h5py.Group) -> dict:
+    """Simulated time per step size (adaptive steps; absent in files of older versions)."""
+    if "step_ratio" not in g:
+        return {}
+    dt = float(g["dt"][()])
+    ratio, time = g["step_ratio"][()], g["step_ratio_time"][()]
+    return {
+        "step_changes": int(g["dt_changes"][()]),
+        "time_per_step_size_s": {f"{dt * r:g}": float(x) for r, x in zip(ratio, time, strict=True)},
     }
 
 

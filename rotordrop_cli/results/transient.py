@@ -124,6 +124,11 @@ class TransientResult:
     envelope_contact: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     envelope_whirl_ratio: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     envelope_whirl_turns: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    # step size (deck ``adaptive``; a fixed-step run: one ratio 1 over the whole run):
+    # simulated time spent at each step dt x step_ratio, and the number of step changes
+    step_ratio: np.ndarray = field(default_factory=lambda: np.ones(1, dtype=int))
+    step_ratio_time: np.ndarray = field(default_factory=lambda: np.zeros(1))
+    dt_changes: int = 0
     UNITS = {
         "dt": "s",
         "t_reached": "s",
@@ -188,6 +193,9 @@ class TransientResult:
         "envelope_contact": "1",
         "envelope_whirl_ratio": "1",
         "envelope_whirl_turns": "1",
+        "step_ratio": "1",
+        "step_ratio_time": "s",
+        "dt_changes": "1",
     }
     DIMS = {
         **{
@@ -258,6 +266,8 @@ class TransientResult:
             )
         },
         "energy": ("energy_term",),
+        "step_ratio": ("step_ratio",),
+        "step_ratio_time": ("step_ratio",),
         **{
             k: ("amb_axis",)
             for k in (

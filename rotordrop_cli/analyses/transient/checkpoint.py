@@ -54,8 +54,8 @@ RECORDS = ("state", "backup", "work", "accumulators", "counters")
 #: bookkeeping scalars of the driver (attributes of the checkpoint file)
 BOOKKEEPING = (
     "phase", "k", "w_ref", "wd_ref", "phase_omega", "e_start", "rk4_substeps",
-    "halvings", "factorizations", "rows", "t",
-)  # fmt: skip
+    "halvings", "factorizations", "rows", "t", "ratio", "dt_changes",
+) + tuple(f"ratio_steps_{1 << j}" for j in range(7))  # fmt: skip
 _BLOCK_ROWS = 1 << 16  # history rows copied at a time (memory flat in run length)
 
 
@@ -328,7 +328,10 @@ class Checkpointer:
             "phase_omega": run.phase_omega, "e_start": run.e_start,
             "rk4_substeps": run.rk4_substeps, "halvings": run.halvings,
             "factorizations": run.factorizations, "rows": rows, "t": float(st.t[0]),
+            "ratio": run.ratio, "dt_changes": run.dt_changes,
         }  # fmt: skip
+        for j in range(7):  # grid steps taken at each step ratio (adaptive steps)
+            values[f"ratio_steps_{1 << j}"] = run.ratio_steps.get(1 << j, 0)
         records = _records(run, st)
         stats = run.drop.stats
 
@@ -396,6 +399,12 @@ class Checkpointer:
         run.rk4_substeps = int(v["rk4_substeps"])
         run.halvings = int(v["halvings"])
         run.factorizations = int(v["factorizations"])
+        run.ratio, run.dt_changes = int(v["ratio"]), int(v["dt_changes"])
+        run.ratio_steps = {
+            1 << j: int(v[f"ratio_steps_{1 << j}"])
+            for j in range(7)
+            if v[f"ratio_steps_{1 << j}"] > 0
+        }
         self.saved = None
         return v["e_start"], int(v["k"]), (v["w_ref"], v["wd_ref"])
 

@@ -86,6 +86,10 @@ class _Run:
     phase_omega: float = 0.0  # speed at the start of the phase (its linear system)
     e_start: float | None = None
     end_window: EndWindow | None = None  # stop_speed runs: the final window from the end
+    ratio: int = 1  # adaptive step: the kernel steps ratio x dt (a power of two)
+    err_tol: float = 0.0  # adaptive step: local error bound per step [m]
+    dt_changes: int = 0
+    ratio_steps: dict[int, int] = field(default_factory=dict)  # grid steps taken at each ratio
 
     def flush(self) -> None:
         k = int(self.cnt.n_out[0])
@@ -232,32 +236,45 @@ def _advance(
 ) -> int:
     """Advance n_steps of dt from grid index k0 (t = t_base + k dt), halving failed steps;
     return a kernel status code. ``stride`` 0: sub-steps of a halved step (no output rows).
-    ``ref``: the factorization speeds to start with (a resumed run), else the state's."""
+    ``ref``: the factorization speeds to start with (a resumed run), else the state's.
+
+    Adaptive steps (deck ``adaptive``, top level only): the kernel steps m dt with m a power
+    of two (``run.ratio``), on the same grid (k advances by m); see :func:`_ratio_fit`."""
     opt, cnt = run.opt, run.cnt
     done = 0
     w_ref, wd_ref = ref if ref is not None else (float(st.omega[0]), float(st.omega_dot[0]))
     base_stride = stride
+    adaptive = depth == 0 and opt.adaptive is not None and not run.scheme.explicit
     while done < n_steps:
-        k = min(CHUNK, n_steps - done)
+        k = min(CHUNK * max(run.ratio, 1), n_steps - done)
         stride, k = _stride_schedule(opt, base_stride, k0 + done, k)
-        ops, loads = _operators(run, phase, dt, w_ref, wd_ref)
+        m = _ratio_fit(run.ratio, k0 + done, k, stride) if adaptive else 1
+        dtk, n_k = dt * m, min(CHUNK, k // m)
+        stride_k = stride // m if stride % m == 0 else 1  # m a multiple of the stride: every step
+        ops, loads = _operators(run, phase, dtk, w_ref, wd_ref)
+        grow = adaptive and 2 * m <= opt.max_ratio and _ratio_fit(2 * m, 0, 2 * m, stride) == 2 * m
         cfg = sk.Settings(
-            dt, t_base, k0 + done, stride, opt.newton_rtol, opt.newton_atol,
+            dtk, t_base, (k0 + done) // m, stride_k, opt.newton_rtol, opt.newton_atol,
             opt.newton_max_iter, w_ref, wd_ref, opt.speed_tolerance, opt.divergence_factor,
-            opt.stop_speed or 0.0, CORRECTOR,
+            opt.stop_speed or 0.0, CORRECTOR, run.err_tol if adaptive else 0.0, int(m > 1),
+            int(grow), opt.adaptive.calm_steps if adaptive else 0,
         )  # fmt: skip
         before = int(cnt.steps[0])
         if run.scheme.explicit:
             status = sk.explicit_chunk(
                 st, run.bk, run.wk, ops, phase.ctl, loads, run.speed, run.aux, run.s_dofs,
-                cfg, k, run.rk4_substeps, run.out, run.acc, cnt, phase.en, run.drop.stats,
+                cfg, n_k, run.rk4_substeps, run.out, run.acc, cnt, phase.en, run.drop.stats,
             )  # fmt: skip
         else:
             status = sk.implicit_chunk(
                 st, run.bk, run.wk, ops, phase.ctl, loads, run.speed, run.aux, run.axes,
-                run.s_dofs, run.scheme, cfg, k, run.out, run.acc, cnt, phase.en, run.drop.stats,
+                run.s_dofs, run.scheme, cfg, n_k, run.out, run.acc, cnt, phase.en,
+                run.drop.stats,
             )  # fmt: skip
-        done += int(cnt.steps[0]) - before
+        taken = (int(cnt.steps[0]) - before) * m
+        done += taken
+        if adaptive:
+            run.ratio_steps[m] = run.ratio_steps.get(m, 0) + taken
         if status != sk.REFACTOR or int(cnt.n_out[0]) > 3 * (len(run.out.t) // 4) - 2:
             run.flush()  # a refactorization (every 1 % of speed in a spin-down) keeps rows
         if run.end_window is not None:
@@ -266,6 +283,12 @@ def _advance(
             progress(float(st.t[0]))
         if status == sk.REFACTOR:
             w_ref, wd_ref = float(st.omega[0]), float(st.omega_dot[0])
+        elif status == sk.DT_EVENT:  # impacts and lift-offs at dt
+            run.ratio, run.dt_changes = 1, run.dt_changes + 1
+        elif status == sk.DT_REDUCE or (status == sk.NEWTON_FAILED and m > 1):
+            run.ratio, run.dt_changes = m // 2, run.dt_changes + 1  # the step is redone
+        elif status == sk.DT_GROW:
+            run.ratio, run.dt_changes = 2 * m, run.dt_changes + 1
         elif status == sk.NEED_SUBSTEPS:
             need = int(cnt.rk4_needed[0])
             if need > MAX_RK4_SUBSTEPS:
@@ -288,6 +311,8 @@ def _advance(
                 return sub
             cnt.steps[0] = steps_before + 1  # the two half steps count as one step
             done += 1
+            if adaptive:
+                run.ratio_steps[1] = run.ratio_steps.get(1, 0) + 1
             kk = k0 + done
             st.t[0] = t_base + kk * dt  # back on the grid exactly
             if stride > 0 and kk % stride == 0:
@@ -299,6 +324,15 @@ def _advance(
             run.ckpt.after_chunk(run, st, k0 + done, w_ref, wd_ref)
     run.flush()
     return sk.DONE
+
+
+def _ratio_fit(m: int, k: int, n: int, stride: int) -> int:
+    """The largest step ratio <= m usable from grid index k for n grid steps: a power of two
+    that divides k (steps stay on the grid), is at most n (a chunk or phase never overruns)
+    and divides the output stride or is a multiple of it (rows stay on the stride grid)."""
+    while m > 1 and (k % m or m > n or (stride % m and m % max(stride, 1))):
+        m //= 2
+    return max(m, 1)
 
 
 # --- spin-downs: output thinning (deck output_stride_after) --------------------------------
@@ -374,6 +408,13 @@ def solve_transient(
     run.drop = drop_setup.prepare(
         model, opt, run.asmt, aux, speed, powered, t_drop, n_total * opt.dt
     )
+    if opt.adaptive is not None:
+        if not len(aux):
+            raise AnalysisError(
+                "analyses.transient.adaptive: step size control needs auxiliary bearings "
+                "(its tolerance is a fraction of their clearance)"
+            )
+        run.err_tol = opt.adaptive.tolerance * float(np.min(run.drop.stats.clearance))
     if opt.stop_speed is not None:  # the run may end before t_end: window from its end
         win = run.drop.stats.window
         run.end_window = EndWindow.open(run.drop.stats, float(win[1] - win[0]), 0.0)

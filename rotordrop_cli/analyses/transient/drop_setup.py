@@ -252,8 +252,10 @@ def new_drop_stats(
     lo, hi = asmt.force_band
     over = np.full((nb, len(OVER_LEVELS)), np.inf)
     over[ok] = np.outer(w[ok], OVER_LEVELS)
-    levels = opt.max_halvings + 1
-    phi, gam, psi, lam, to_amb, cap = thermal_operators(asmt, nb, opt.dt, levels)
+    # levels of the thermal operators: dt_max / 2^k down to the smallest halved step
+    dt_top = opt.dt * opt.max_ratio
+    levels = opt.max_halvings + 1 + opt.max_ratio.bit_length() - 1
+    phi, gam, psi, lam, to_amb, cap = thermal_operators(asmt, nb, dt_top, levels)
     growth = np.zeros((nb, th.N_NODES))
     tn = asmt.thermal
     if tn is not None and tn.thermal_growth:
@@ -314,7 +316,7 @@ def new_drop_stats(
         win_r_max=z.copy(),
         win_moments=np.zeros((nb, 5)),
         thermal_on=np.array([1.0 if tn is not None else 0.0]),
-        dt0=np.array([opt.dt]),
+        dt0=np.array([dt_top]),
         theta=np.zeros((nb, th.N_NODES)),
         scratch=np.zeros(th.N_NODES),
         op_phi=phi,

@@ -114,5 +114,17 @@ def summarize(
         friction_impulse=float(acc.friction_impulse[0]),
         drag_impulse=float(acc.drag_impulse[0]),
         **_envelope_fields(run),
+        **_step_fields(run, st),
         **assessed,
     )
+
+
+def _step_fields(run: Any, st: Any) -> dict[str, Any]:
+    """Simulated time at each step ratio (dt x 2^j) and the number of step changes."""
+    ratios = [1 << j for j in range(run.opt.max_ratio.bit_length())]
+    steps = dict(run.ratio_steps) if run.ratio_steps else {1: round(float(st.t[0]) / run.opt.dt)}
+    return {
+        "step_ratio": np.array(ratios, dtype=int),
+        "step_ratio_time": np.array([steps.get(r, 0) * run.opt.dt for r in ratios]),
+        "dt_changes": int(run.dt_changes),
+    }
