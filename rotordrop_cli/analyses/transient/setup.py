@@ -464,7 +464,7 @@ def implicit_operators(
         MCG=BandMatrices(np.stack([c0 * bd.M, C, -bd.G]), used.astype(np.int64)),
         B=csr(B),
         HsT=H,
-        Hss=np.ascontiguousarray(H[:, s_dofs]),
+        Hss=np.ascontiguousarray(H[:, s_dofs].T),  # Hss[i, j]: at s_i per unit force at s_j
         Zi=np.ascontiguousarray(Zi),
         Zq=np.ascontiguousarray(Zq),
         sup=sup,
