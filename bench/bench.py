@@ -45,6 +45,7 @@ ROOT = HERE.parent
 NEDO = ROOT / "decks" / "nedo.toml"
 TRAIN = ROOT / "decks" / "train6.toml"
 SPINDOWN = ROOT / "decks" / "scenarios" / "nedo_spindown.toml"
+SPINDOWN_FAST = ROOT / "decks" / "scenarios" / "nedo_spindown_30k_fast.toml"
 REFINE_800 = 8  # NEDO refined: 804 DOF
 SLOWER = 1.25  # a ratio above this is flagged
 #: tasks renamed since an older JSON (old name -> new name), still compared
@@ -437,11 +438,42 @@ def _print(recs: list[dict[str, Any]]) -> None:
         print(f"  {r['task']:<44} {dof:>9}  {'  '.join(bits)}  load {r['load']}", flush=True)
 
 
+def spindown_30k_task() -> dict[str, Any]:
+    """The whole 30000 rpm spin-down to rest with adaptive steps (decks/scenarios/
+    nedo_spindown_30k_fast.toml), once, history in memory: CPU and wall time per simulated
+    second (< 1: faster than real time; issue 16)."""
+    import h5py
+
+    from rotordrop_cli.results.stream import HistoryWriter
+
+    deck = load_deck(SPINDOWN_FAST).deck
+    model = compile_model(deck)
+    opt = deck.analyses.transient
+
+    def run() -> Any:
+        f = h5py.File("spindown30k.h5", "w", driver="core", backing_store=False)
+        hist = HistoryWriter(f.create_group("h"), model.n_stations, len(model.aux_bearings), 0)
+        return solve_transient(model, opt, hist, None, deck.assessment)
+
+    cpu, wall, r = timed(run, 1, warm=False)
+    return record(
+        "nedo_spindown_30k_adaptive", model.n_dof, cpu, wall, steps=r.steps,
+        us_per_step=1e6 * cpu / r.steps, simulated_s=r.t_reached,
+        cpu_per_simulated_s=cpu / r.t_reached, wall_per_simulated_s=wall / r.t_reached,
+        dt_changes=r.dt_changes,
+        note=f"NEDO spin-down 30000 -> 300 rpm to rest, adaptive dt 1e-5..8e-5 s, status "
+        f"{r.status}, {r.t_reached:.4g} s simulated, history in memory",
+    )  # fmt: skip
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3, help="median of N runs per task")
     ap.add_argument("--no-sweep", action="store_true", help="skip the sweep throughput")
     ap.add_argument("--no-decks", action="store_true", help="skip the per-deck analyses")
+    ap.add_argument(
+        "--no-long", action="store_true", help="skip the whole 30000 rpm spin-down (~2 min)"
+    )
     ap.add_argument("--out", type=Path, default=None, help="JSON file to write")
     args = ap.parse_args(argv)
     stamp = datetime.now().strftime("%Y-%m-%d-%H%M%S")
@@ -456,6 +488,10 @@ def main(argv: list[str] | None = None) -> None:
         ),
         ("start-up", lambda: startup(max(args.repeat, 5))),
     ]
+    if not args.no_long:
+        sections.insert(
+            2, ("spin-down to rest (faster than real time?)", lambda: [spindown_30k_task()])
+        )
     if not args.no_decks:
         decks = [*sorted((ROOT / "decks").glob("*.toml")), HERE / "amb30.toml"]
         sections.append(("per deck", lambda: [r for d in decks for r in per_deck(d, args.repeat)]))
