@@ -461,7 +461,7 @@ def spindown_30k_task() -> dict[str, Any]:
         us_per_step=1e6 * cpu / r.steps, simulated_s=r.t_reached,
         cpu_per_simulated_s=cpu / r.t_reached, wall_per_simulated_s=wall / r.t_reached,
         dt_changes=r.dt_changes,
-        note=f"NEDO spin-down 30000 -> 300 rpm to rest, adaptive dt 1e-5..8e-5 s, status "
+        note=f"NEDO spin-down 30000 -> 300 rpm to rest, adaptive dt 1e-5..4e-5 s, status "
         f"{r.status}, {r.t_reached:.4g} s simulated, history in memory",
     )  # fmt: skip
 
@@ -472,7 +472,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--no-sweep", action="store_true", help="skip the sweep throughput")
     ap.add_argument("--no-decks", action="store_true", help="skip the per-deck analyses")
     ap.add_argument(
-        "--no-long", action="store_true", help="skip the whole 30000 rpm spin-down (~2 min)"
+        "--no-long", action="store_true", help="skip the whole 30000 rpm spin-down (~2.5 min of CPU)"
     )
     ap.add_argument("--out", type=Path, default=None, help="JSON file to write")
     args = ap.parse_args(argv)
