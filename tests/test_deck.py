@@ -91,6 +91,34 @@ def test_bad_deck_names_the_location(old: str, new: str, location: str, words: s
     assert all(line.startswith("bad.toml: ") for line in text.splitlines())
 
 
+#: output thinning with event rows (analyses/transient/event_rows.py, tests/test_event_rows.py)
+TR_DROP = (DECKS / "tr_drop.toml").read_text()
+
+
+@pytest.mark.parametrize(
+    ("thin", "words"),
+    [
+        ('event_window = "-1 ms"', "greater than or equal to 0"),
+        ("event_force = 0", "greater than 0"),
+        ("event_force = nan", "finite"),
+        ('event_budget = "0 s"', "greater than 0"),
+        ("event_budget = inf", "finite"),
+        ('event_window = "1 us"', "shorter than one output row interval"),
+        ("stride = 12", "must be a multiple of output_stride"),
+    ],
+)
+def test_bad_event_keys_are_located_errors(thin: str, words: str) -> None:
+    base = 'output_stride_after = { time = "8 ms", stride = 50, ' + thin.split(" = ")[0]
+    text = TR_DROP + f"{base} = {thin.split(' = ', 1)[1]} }}\n"
+    if thin.startswith("stride"):
+        text = TR_DROP + f'output_stride_after = {{ time = "8 ms", {thin} }}\n'
+    with pytest.raises(DeckError) as exc:
+        parse_deck(text, "toml", "bad.toml")
+    msg = str(exc.value)
+    assert "analyses.transient" in msg and words in msg, msg
+    assert len(msg.splitlines()) == 1
+
+
 def test_missing_material_section() -> None:
     start = SMALL.index("[[materials]]")
     end = SMALL.index("[[shafts]]")

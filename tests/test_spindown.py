@@ -37,7 +37,8 @@ speed_tolerance = 0.01
 speed = { kind = "coastdown", start = "6000 rpm", drag_constant = "0.02 N*m", \
 drag_quadratic = 1e-7, polar_inertia = "5e-4 kg*m^2" }
 """
-THIN = 'output_stride_after = { time = "0.1 s", stride = 100 }\n'
+# event_window = 0: the stride rule alone (event rows: tests/test_event_rows.py)
+THIN = 'output_stride_after = { time = "0.1 s", stride = 100, event_window = 0 }\n'
 
 
 def _run(tmp_path: Path, extra: str, name: str = "case"):  # noqa: ANN202

@@ -154,10 +154,32 @@ class StaticLoadStep(Strict):
 
 class OutputThinning(Strict):
     """Store every ``stride``-th step from ``time`` on (long runs: full-rate rows for the
-    first seconds after the drop, then thinned); the full-rate statistics are unaffected."""
+    first seconds after the drop, then thinned), but rows at ``output_stride`` inside
+    windows around later events (contact onsets, force peaks, AMB and load events, the
+    end of the run; analyses/transient/event_rows.py); the full-rate statistics are
+    unaffected."""
 
     time: Time = Field(description="Time from which the thinned stride applies")
     stride: Int = Field(ge=1, description="Store every N-th step from then on")
+    event_window: Time = Field(
+        0.02,
+        ge=0,
+        description="Half-width of the full-rate window around each event after 'time' "
+        "(rows at output_stride from this before to this after the event) [s]; default "
+        "20 ms; 0 switches event rows off (every stride-th step only)",
+    )
+    event_force: Real = Field(
+        2.0,
+        gt=0,
+        description="A normal force above this multiple of the bearing's static load is "
+        "an event (default 2.0; besides contact onsets after event_window without contact)",
+    )
+    event_budget: Time = Field(
+        2.0,
+        gt=0,
+        description="Total length of event windows after 'time', at most [s] (default "
+        "2 s); later events are counted (events_not_kept) but thinned",
+    )
 
     @model_validator(mode="after")
     def _check(self) -> OutputThinning:
@@ -230,6 +252,20 @@ class TransientAnalysis(Strict):
             raise ValueError(f"dt must be > 0 (got {self.dt:g} s)")
         if self.dt > self.t_end:
             raise ValueError(f"dt ({self.dt:g} s) is larger than the run (t_end {self.t_end:g} s)")
+        thin = self.output_stride_after
+        if thin is not None and thin.event_window > 0:
+            if thin.stride % self.output_stride:
+                raise ValueError(
+                    f"output_stride_after.stride ({thin.stride}) must be a multiple of "
+                    f"output_stride ({self.output_stride}) with event rows (or set "
+                    "output_stride_after.event_window = 0)"
+                )
+            if thin.event_window < self.output_stride * self.dt:
+                raise ValueError(
+                    f"output_stride_after.event_window ({thin.event_window:g} s) is shorter "
+                    f"than one output row interval (output_stride x dt = "
+                    f"{self.output_stride * self.dt:g} s); give a longer one or 0 (off)"
+                )
         if self.checkpoint_every is not None and not self.checkpoint_every > 0:
             raise ValueError(f"checkpoint_every must be > 0 (got {self.checkpoint_every:g} s)")
         if self.stop_speed is not None:

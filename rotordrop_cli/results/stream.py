@@ -13,7 +13,11 @@ dataset                           dimensions                 units
 ``amb_current_1`` ... ``amb_saturated``  time, amb_axis      see AMB_CHANNELS
 ``station``, ``axis``, ``aux_bearing``, ``amb_axis``  coordinates (numbers, "x"/"y", names)
 ``station_z``                     station                    m
+``event_windows``                 event_window, window_edge  s
+``event_window_reason``           event_window               (text)
 ================================  =========================  =======
+
+``event_windows`` (thinned runs with event rows only): where the history is full-rate.
 
 Every history dataset is chunked along time and Fletcher32-checksummed.
 """
@@ -166,6 +170,46 @@ class HistoryWriter:
             d.resize(self.n + k, axis=0)
             d[self.n : self.n + k] = val
         self.n += k
+        if self.check is not None:
+            self.check()
+
+    def write_event_windows(
+        self,
+        windows: np.ndarray,
+        reasons: Sequence[str],
+        not_kept: int = 0,
+        budget_used: float = 0.0,
+    ) -> None:
+        """The full-rate segments of a thinned history (analyses/transient/event_rows.py):
+        ``event_windows`` (n, 2) [start, end] in s, ``event_window_reason`` (n,) strings;
+        attributes ``events_not_kept`` (events beyond the budget) and ``budget_used`` [s].
+        Written once, at the end of the run (replaced if written again)."""
+        g = self.group
+        for name in ("event_windows", "event_window_reason"):
+            if name in g:
+                del g[name]
+        w = np.asarray(windows, dtype=float).reshape(-1, 2)
+        d = g.create_dataset("event_windows", data=w)
+        d.attrs["units"] = "s"
+        d.attrs["long_name"] = (
+            "full-rate output segments [start, end]: rows every output_stride steps inside, "
+            "every output_stride_after.stride-th step outside (after its time)"
+        )
+        d.attrs["events_not_kept"] = np.int64(not_kept)
+        d.attrs["budget_used"] = float(budget_used)
+        d.attrs["budget_used_units"] = "s"
+        if "window_edge" not in g:
+            coordinate(g, "window_edge", np.array(["start", "end"]))
+        attach(g, d, ("event_window", "window_edge"))
+        r = g.create_dataset(
+            "event_window_reason", data=[str(x) for x in reasons], dtype=h5py.string_dtype()
+        )
+        r.attrs["long_name"] = (
+            "why the segment is full-rate: start (before the thinning time), onset, force, "
+            "drop, amb_event, load_step, blade_loss, end (joined by '+')"
+        )
+        r.attrs["units"] = "1"
+        attach(g, r, ("event_window",))
         if self.check is not None:
             self.check()
 

@@ -280,6 +280,17 @@ def _transient(g: h5py.Group) -> dict[str, Any]:
         "wall_time_s": wall,
         "steps_per_second": steps / wall if wall > 0 else None,
         **_energy_audit(g),
+        **_event_rows(g),
+    }
+
+
+def _event_rows(g: h5py.Group) -> dict:
+    """Full-rate segments of a thinned history (absent in files of older versions)."""
+    if "event_windows" not in g:
+        return {}
+    return {
+        "event_windows": int(g["event_windows"][()]),
+        "events_not_kept": int(g["events_not_kept"][()]),
     }
 
 

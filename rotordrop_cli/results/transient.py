@@ -124,6 +124,11 @@ class TransientResult:
     envelope_contact: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     envelope_whirl_ratio: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     envelope_whirl_turns: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    # event rows of a thinned history (analyses/transient/event_rows.py): full-rate
+    # segments in /transient/history/event_windows (start, events, end) and the events
+    # whose window did not fit in output_stride_after.event_budget (thinned)
+    event_windows: int = 0
+    events_not_kept: int = 0
     UNITS = {
         "dt": "s",
         "t_reached": "s",
@@ -188,6 +193,8 @@ class TransientResult:
         "envelope_contact": "1",
         "envelope_whirl_ratio": "1",
         "envelope_whirl_turns": "1",
+        "event_windows": "1",
+        "events_not_kept": "1",
     }
     DIMS = {
         **{

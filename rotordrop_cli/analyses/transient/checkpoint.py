@@ -12,7 +12,8 @@ Files next to the results ``<out>/<deck>.h5``:
     counters), every array of the drop statistics
     (:class:`~rotordrop_cli.kernels.drop_stats.DropStats`: settings, episodes, whirl,
     thermal network, temperature samples), the contact table (thermal growth closes its
-    clearance) and the list of history segments;
+    clearance), the event-row state with its held tail of undecided rows
+    (:mod:`.event_rows`, thinned runs) and the list of history segments;
 ``<deck>.checkpoint-history/history-<i>-<token>.h5``
     the history rows streamed since the previous checkpoint: one immutable segment per
     checkpoint.
@@ -108,6 +109,7 @@ class Saved:
     cache_keys: list[tuple[float, float, float]]
     segments: list[Segment]
     end_window: dict[str, np.ndarray] | None = None  # stop_speed runs (end_window.py)
+    event_rows: dict[str, np.ndarray] | None = None  # thinned runs: held tail (event_rows.py)
 
     @property
     def phase(self) -> int:
@@ -197,7 +199,8 @@ def load(path: Path, folder: Path, ident: Identity) -> Saved:
                 )  # fmt: skip
             ]
             ew = {k: d[()] for k, d in f["end_window"].items()} if "end_window" in f else None
-            saved = Saved(path, values, records, stats, f["aux"][()], keys, segments, ew)  # type: ignore[arg-type]
+            er = {k: d[()] for k, d in f["event_rows"].items()} if "event_rows" in f else None
+            saved = Saved(path, values, records, stats, f["aux"][()], keys, segments, ew, er)  # type: ignore[arg-type]
     except CheckpointError:
         raise
     except (KeyError, OSError, ValueError, TypeError, RuntimeError, IndexError) as exc:
@@ -331,6 +334,7 @@ class Checkpointer:
         }  # fmt: skip
         records = _records(run, st)
         stats = run.drop.stats
+        events = run.event_rows()  # the held tail of undecided rows is saved, not written
 
         def write(f: h5py.File) -> None:
             a = f.attrs
@@ -350,6 +354,10 @@ class Checkpointer:
             if run.end_window is not None:
                 g = f.create_group("end_window")
                 for name, arr in run.end_window.to_arrays(stats).items():
+                    g.create_dataset(name, data=arr)
+            if events is not None:
+                g = f.create_group("event_rows")
+                for name, arr in events.to_arrays().items():
                     g.create_dataset(name, data=arr)
             keys = np.array(list(run.cache), dtype=float).reshape(-1, 3)
             f.create_dataset("cache_keys", data=keys)
@@ -389,6 +397,11 @@ class Checkpointer:
             raise _bad(s.path, "its final-window blocks do not match this run's stop_speed")
         if run.end_window is not None:
             run.end_window.load_arrays(s.end_window)  # type: ignore[arg-type]
+        events = run.event_rows()
+        if (events is None) != (s.event_rows is None):
+            raise _bad(s.path, "its event-row state does not match this run's output thinning")
+        if events is not None:
+            events.load_arrays(s.event_rows)  # type: ignore[arg-type]
         run.cache.clear()
         for key in s.cache_keys:
             build(*key)

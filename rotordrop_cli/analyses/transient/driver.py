@@ -26,6 +26,8 @@ from rotordrop_cli.analyses.static import static_equilibrium
 from rotordrop_cli.analyses.transient import drop_setup, outcome, setup
 from rotordrop_cli.analyses.transient.checkpoint import Checkpointer
 from rotordrop_cli.analyses.transient.end_window import EndWindow
+from rotordrop_cli.analyses.transient.event_rows import EventRows
+from rotordrop_cli.analyses.transient.event_rows import Settings as EventSettings
 from rotordrop_cli.analyses.unbalance import synchronous_response
 from rotordrop_cli.deck.assessment import Assessment
 from rotordrop_cli.deck.transient import TransientAnalysis
@@ -86,12 +88,31 @@ class _Run:
     phase_omega: float = 0.0  # speed at the start of the phase (its linear system)
     e_start: float | None = None
     end_window: EndWindow | None = None  # stop_speed runs: the final window from the end
+    events: EventRows | None = None  # thinned runs: full-rate rows around events (built lazily)
+    events_off: bool = False  # no event rows in this run (no thinning, or event_window 0)
 
-    def flush(self) -> None:
+    def event_rows(self) -> EventRows | None:
+        """The event-row thinning of this run (None without it: the kernel thins)."""
+        if self.events is None and self.drop is not None and not self.events_off:
+            s = EventSettings.of(self.opt, self.drop.stats.static_load, bool(self.model.ambs))
+            self.events_off = s is None
+            if s is not None:
+                self.events = EventRows(s, len(self.aux))
+        return self.events
+
+    def flush(self, final: bool = False) -> None:
+        """The kernel's rows to the history; with event rows (event_rows.py) thinned here,
+        a tail held back for pre-triggers; ``final``: the run has ended, write it all."""
         k = int(self.cnt.n_out[0])
-        if self.history is not None and k:
+        if self.history is not None and (k or final):
             o = self.out
-            self.history.append(o.t[:k], o.speed[:k], o.x[:k], o.v[:k], o.aux[:k], o.amb[:k])
+            rows = (o.t[:k], o.speed[:k], o.x[:k], o.v[:k], o.aux[:k], o.amb[:k])
+            ev = self.event_rows()
+            kept = rows if ev is None else ev.push(rows, final)
+            if kept is not None and len(kept[0]):
+                self.history.append(*kept)
+            if final and ev is not None:
+                self.history.write_event_windows(*ev.segments(), ev.not_kept, ev.budget_used)
         self.cnt.n_out[0] = 0
 
 
@@ -304,9 +325,13 @@ def _advance(
 # --- spin-downs: output thinning (deck output_stride_after) --------------------------------
 def _stride_schedule(opt: TransientAnalysis, stride: int, k: int, n: int) -> tuple[int, int]:
     """(stride, steps) of the chunk from grid index k: ``output_stride_after`` from its
-    time on; a chunk never crosses the switch. Sub-steps (stride 0) are unchanged."""
+    time on; a chunk never crosses the switch. Sub-steps (stride 0) are unchanged. With
+    event rows (``event_window`` > 0) the kernel keeps ``stride``: :meth:`_Run.flush`
+    thins (analyses/transient/event_rows.py)."""
     thin = opt.output_stride_after
     if thin is None or stride == 0:
+        return stride, n
+    if thin.event_window > 0:  # event rows: the kernel keeps its stride, flush() thins
         return stride, n
     k_switch = int(round(thin.time / opt.dt))
     if k >= k_switch:
@@ -473,6 +498,7 @@ def solve_transient(
             f"Newton failed at t = {st.t[0]:.6g} s after {opt.max_halvings} step "
             "halvings; reduce dt or check the contact stiffness"
         )
+    run.flush(final=True)  # event rows: the held tail and the final window
     energy = outcome.energy_audit(run, st, e_start)
     if run.end_window is not None:
         run.end_window.finish(run.drop.stats, float(st.t[0]), float(st.omega[0]))

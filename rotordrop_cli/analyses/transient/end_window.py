@@ -88,7 +88,7 @@ class EndWindow:
         out = {"time": np.array(cols[0], dtype=float), "speed": np.array(cols[1], dtype=float)}
         names = ("force_max", "normal_mean", "contact", "whirl_ratio", "whirl_turns")
         for k, name in enumerate(names):
-            out[name] = np.array(cols[k + 2], dtype=float).reshape(-1, nb)
+            out[name] = np.array(cols[k + 2], dtype=float).reshape(len(self.rows), nb)
         return out
 
     def finish(self, ds: DropStats, t_end: float, omega: float) -> None:

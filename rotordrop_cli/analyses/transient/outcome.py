@@ -114,5 +114,7 @@ def summarize(
         friction_impulse=float(acc.friction_impulse[0]),
         drag_impulse=float(acc.drag_impulse[0]),
         **_envelope_fields(run),
+        event_windows=0 if run.events is None else len(run.events.windows),
+        events_not_kept=0 if run.events is None else run.events.not_kept,
         **assessed,
     )
