@@ -20,6 +20,7 @@ import pytest
 import rotordrop_cli as rd
 from rotordrop_cli.analyses.transient import checkpoint
 from rotordrop_cli.analyses.transient import event_rows as er
+from rotordrop_cli.results.summary import format_summary, summarize
 
 DECKS = Path(__file__).resolve().parent / "decks"
 DECK = DECKS / "event_rows.toml"
@@ -167,6 +168,8 @@ def test_budget_limits_the_windows_and_counts_the_rest(tmp_path: Path) -> None:
     span = np.clip(w[:, 1] - lo, 0, None)
     span[ends] = np.clip(span[ends] - W * DT, 0, None)
     assert span.sum() <= budget + len(w) * DT
+    text = format_summary(summarize(path))
+    assert f"{r.events_not_kept} later events beyond the event budget thinned" in text
 
 
 def test_off_switch_gives_the_stride_rule_alone(runs: dict, tmp_path: Path) -> None:

@@ -405,6 +405,12 @@ def _format_transient(tr: dict[str, Any], units: UnitSystem) -> list[str]:
         lines.append(f"    {tr['message']}")
     if "energy_residual" in tr:
         lines.append(f"    energy balance residual {tr['energy_residual']:.2e} of the energy moved")
+    if tr.get("event_windows"):
+        lost = tr.get("events_not_kept", 0)
+        lines.append(
+            f"    thinned history: {tr['event_windows']} full-rate segments (start, events, end)"
+            + (f"; {lost} later events beyond the event budget thinned" if lost else "")
+        )
     lines.append(f"    verdict: {tr['verdict'].upper()} ({'; '.join(tr['verdict_reasons'])})")
     for w in tr.get("dt_warnings", []):
         lines.append(f"    warning: {w}")
