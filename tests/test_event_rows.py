@@ -172,6 +172,17 @@ def test_budget_limits_the_windows_and_counts_the_rest(tmp_path: Path) -> None:
     assert f"{r.events_not_kept} later events beyond the event budget thinned" in text
 
 
+def test_a_scheduled_deck_event_gets_its_window(tmp_path: Path) -> None:
+    """A load step at 15 ms (a known time, snapped to the grid) opens a window there."""
+    step = 'loads = [{ station = 3, fy = "-50 N", time = "15.003 ms" }]\n'
+    _, path = _run(tmp_path, "load", step)
+    h = _history(path)
+    kw = np.rint(h["windows"] / DT).astype(np.int64)
+    at = np.flatnonzero((kw[:, 0] <= 1500 - W) & (kw[:, 1] >= 1500 + W))
+    assert len(at) == 1 and "load_step" in h["reasons"][at[0]]
+    assert sum("load_step" in r for r in h["reasons"]) == 1
+
+
 def test_off_switch_gives_the_stride_rule_alone(runs: dict, tmp_path: Path) -> None:
     res, path = _run(tmp_path, "off", thin="event_window = 0")
     h, hf = _history(path), runs["h_full"]
