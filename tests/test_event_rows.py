@@ -72,20 +72,25 @@ def _in_windows(t: np.ndarray, windows: np.ndarray) -> np.ndarray:
 
 
 def _events_by_loop(h: dict, static: np.ndarray, force: float = 2.0) -> list[tuple[int, str]]:
-    """Onsets after more than W of no contact and rises above force x static, row by row."""
+    """Row by row: onsets after more than W of no contact, rises above force x static after
+    more than W below it, forces above it and above every earlier one (peaks)."""
     t, n = h["time"], h["normal_force"]
     events = []
     for b in range(n.shape[1]):
-        last, prev = None, 0.0
+        lim = force * static[b]
+        last_contact = last_above = None
+        prev = best = 0.0
         for i in range(len(t)):
             k, f = int(round(t[i] / DT)), float(n[i, b])
-            if f > 0 and prev <= 0 and (last is None or k - last > W):
+            if f > 0 and prev <= 0 and (last_contact is None or k - last_contact > W):
                 events.append((k, "onset"))
-            if f > force * static[b] >= prev:
+            if f > lim and prev <= lim and (last_above is None or k - last_above > W):
                 events.append((k, "force"))
-            if f > 0:
-                last = k
-            prev = f
+            if f > lim and f > best:
+                events.append((k, "peak"))
+            last_contact = k if f > 0 else last_contact
+            last_above = k if f > lim else last_above
+            best, prev = max(best, f), f
     return sorted(events)
 
 
@@ -116,7 +121,7 @@ def test_windows_cover_every_event_with_pre_and_post_trigger(runs: dict) -> None
     r = runs["thin"].transient
     assert r.events_not_kept == 0 and ht["not_kept"] == 0
     events = [(k, why) for k, why in _events_by_loop(hf, r.static_load) if k + W >= K_SWITCH]
-    assert {"onset", "force"} <= {why for _, why in events}  # both kinds after the switch
+    assert {"onset", "force", "peak"} <= {why for _, why in events}  # every kind
     t_end = hf["time"][-1]
     kw = np.rint(ht["windows"] / DT).astype(np.int64)
     for k, why in events:
@@ -125,7 +130,7 @@ def test_windows_cover_every_event_with_pre_and_post_trigger(runs: dict) -> None
         assert inside.any(), (k * DT, why)
         assert why in ht["reasons"][np.flatnonzero(inside)[0]]
     # the start segment, the end of the run (the stop) at full rate
-    assert ht["reasons"][0] == "start" and ht["windows"][0, 0] == 0.0
+    assert ht["reasons"][0].startswith("start") and ht["windows"][0, 0] == 0.0
     assert "end" in ht["reasons"][-1]
     assert ht["windows"][-1, 1] == pytest.approx(r.t_reached, abs=1e-12)
     assert ht["windows"][-1, 0] <= r.t_reached - W * DT + 1e-12
@@ -247,21 +252,25 @@ def _settings(**kw: object) -> er.Settings:
     return er.Settings(**base)  # type: ignore[arg-type]
 
 
-def test_detect_onsets_after_quiet_and_force_rises() -> None:
+def test_detect_onsets_force_rises_and_peaks() -> None:
     k = np.arange(0, 200, 5, dtype=np.int64)
     n = np.zeros((len(k), 2))
     n[4:6, 0] = 3.0  # contact at k 20-25: an onset (quiet since the start)
-    n[8, 0] = 20.0  # k 40: 15 steps after the last contact (> 10): onset and force
-    n[9, 0] = 30.0  # still above: no new force event
+    n[8, 0] = 20.0  # k 40: 15 steps after the last contact (> 10): onset, force, peak
+    n[9, 0] = 30.0  # k 45: still above: no new force event, but a new peak
     n[11, 0] = 1.0  # k 55: 10 steps after the last contact (not > 10): no onset
-    n[12, 0] = 12.0  # k 60: the force rises above 10 again
+    n[12, 0] = 12.0  # k 60: above 10 again, 15 steps after the last row above: force
+    n[13, 0] = 5.0
+    n[14, 0] = 25.0  # k 70: above again only 10 steps after: no force (one oscillation)
+    n[15, 0] = 40.0  # k 75: a new peak
     n[30:, 1] = 1e6  # bearing 2 has no force limit: only its onset
-    ek, ef, prev, last = er.detect(
-        k, n, np.zeros(2), np.full(2, er.NEVER, dtype=np.int64), np.array([10.0, np.inf]), 10
-    )
-    assert ek.tolist() == [20, 40, 60, 150]
-    assert ef.tolist() == [er.ONSET, er.ONSET | er.FORCE, er.FORCE, er.ONSET]
-    assert prev.tolist() == [0.0, 1e6] and last.tolist() == [60, 195]
+    ek, ef, tr = er.detect(k, n, er.Trackers.start(2), np.array([10.0, np.inf]), 10)
+    assert ek.tolist() == [20, 40, 45, 60, 75, 150]
+    assert ef.tolist() == [
+        er.ONSET, er.ONSET | er.FORCE | er.PEAK, er.PEAK, er.FORCE, er.PEAK, er.ONSET,
+    ]  # fmt: skip
+    assert tr.normal.tolist() == [0.0, 1e6] and tr.last_contact.tolist() == [75, 195]
+    assert tr.last_above.tolist() == [75, er.NEVER] and tr.peak.tolist() == [40.0, 1e6]
 
 
 def test_detect_is_the_same_in_pieces() -> None:
@@ -269,15 +278,18 @@ def test_detect_is_the_same_in_pieces() -> None:
     k = np.cumsum(rng.choice([1, 2, 4, 8], 400)).astype(np.int64)  # rows 1-8 steps apart
     n = np.where(rng.random((400, 2)) < 0.3, rng.random((400, 2)) * 30, 0.0)
     lim = np.array([10.0, 20.0])
-    whole = er.detect(k, n, np.zeros(2), np.full(2, er.NEVER, dtype=np.int64), lim, 6)
-    prev, last, ks, fs = np.zeros(2), np.full(2, er.NEVER, dtype=np.int64), [], []
+    whole = er.detect(k, n, er.Trackers.start(2), lim, 6)
+    every = int(np.bitwise_or.reduce(whole[1]))
+    assert every & er.ONSET and every & er.FORCE and every & er.PEAK
+    tr, ks, fs = er.Trackers.start(2), [], []
     for a, b in ((0, 1), (1, 57), (57, 58), (58, 300), (300, 400)):
-        ek, ef, prev, last = er.detect(k[a:b], n[a:b], prev, last, lim, 6)
+        ek, ef, tr = er.detect(k[a:b], n[a:b], tr, lim, 6)
         ks.append(ek)
         fs.append(ef)
     np.testing.assert_array_equal(np.concatenate(ks), whole[0])
     np.testing.assert_array_equal(np.concatenate(fs), whole[1])
-    np.testing.assert_array_equal(last, whole[3])
+    for x, y in zip(tr, whole[2], strict=True):
+        np.testing.assert_array_equal(x, y)
 
 
 def test_windows_merge_and_skip_the_start() -> None:
@@ -297,16 +309,22 @@ def test_windows_merge_and_skip_the_start() -> None:
     assert used == 6 + 26 + 21 and lost == 0  # the END window is not budgeted
 
 
-def test_budget_is_never_exceeded() -> None:
-    s = _settings(budget=30)
+def test_budget_is_never_exceeded_and_peaks_have_a_reserve() -> None:
+    s = _settings(budget=60)  # other events stop at 30 points, peaks may use all 60
     start = np.array([[0, 99, er.START]], dtype=np.int64)
-    ev = np.array([95, 200, 205, 400, 600], dtype=np.int64)
-    fl = np.array([er.FORCE, er.ONSET, er.FORCE, er.ONSET, er.END])
+    ev = np.array([95, 200, 205, 300, 400, 500, 600], dtype=np.int64)
+    fl = np.array([er.FORCE, er.ONSET, er.FORCE, er.FORCE, er.PEAK, er.PEAK, er.END])
     w, used, lost = er.add_windows(start, 0, 0, ev, fl, s)
     # 95: points 100-105 (6); 200: 190-210 (21, 27 in all); 205 would add 211-215 (32 > 30)
-    # and 400 21 more: both counted, not kept; the END window 590-600 outside the budget
-    assert w.tolist() == [[0, 105, er.START | er.FORCE], [190, 210, er.ONSET], [590, 600, er.END]]
-    assert used == 27 and lost == 2
+    # and 300 21 more: both counted, not kept; the peak at 400 fits in the reserve (48), the
+    # one at 500 not (69 > 60); the END window 590-600 is outside the budget
+    assert w.tolist() == [
+        [0, 105, er.START | er.FORCE],
+        [190, 210, er.ONSET],
+        [390, 410, er.PEAK],
+        [590, 600, er.END],
+    ]
+    assert used == 48 and lost == 3 and er.PEAK_RESERVE == 0.5
 
 
 def test_keep_mask_uses_the_grid_index() -> None:

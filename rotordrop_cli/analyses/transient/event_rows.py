@@ -10,9 +10,11 @@ k = round(t / dt), never from its position: rows need not be equally spaced) is 
 
   - ``onset``: on a bearing the normal force rises from 0 to > 0 after more than w
     without contact (in the rows),
-  - ``force``: on a bearing the normal force rises above ``event_force`` x its static
-    load (the rotor resting on the backup bearings; a bearing without one has no such
-    event),
+  - ``force``: on a bearing the normal force rises above F_e = ``event_force`` x its
+    static load (the rotor resting on the backup bearings; a bearing without one has no
+    such event) after more than w below it (a force oscillating about F_e is one event),
+  - ``peak``: a normal force above F_e and above every earlier row's on that bearing (the
+    largest impacts so far, the drop's included),
   - a deck event at its (known) time: the drop, an AMB power event, a load step, a blade
     loss,
   - ``end``: the last w before the run's last row (a stop at ``stop_speed``, t_end, a
@@ -22,7 +24,9 @@ A pre-trigger needs the rows of the last w held back until later rows have been 
 held tail is decided (and written, thinned or not) once it is more than w older than the
 newest row. Event windows after the thinning time total at most ``event_budget`` (the
 ``end`` window excepted); an event whose window does not fit is counted in
-``not_kept`` and its rows are thinned. Every decision is a pure function of the rows'
+``not_kept`` and its rows are thinned. Only ``peak`` events may use the last
+:data:`PEAK_RESERVE` of the budget (a long rattling phase spends the rest on its first
+impacts; its largest ones still get their windows). Every decision is a pure function of the rows'
 arrays (:func:`detect`, :func:`add_windows`, :func:`keep_mask`): it does not depend on how
 the rows are cut into flushes (so a resumed run, whose flushes differ, writes the same
 rows; the held tail and this state are part of a checkpoint).
@@ -32,24 +36,27 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from rotordrop_cli.kernels.state import AUX_N
 
 #: reasons of a full-rate segment, as bit flags (a merged window carries several)
-START, ONSET, FORCE, DROP, AMB_EVENT, LOAD_STEP, BLADE_LOSS, END = (1 << i for i in range(8))
+START, ONSET, FORCE, PEAK, DROP, AMB_EVENT, LOAD_STEP, BLADE_LOSS, END = (1 << i for i in range(9))
 REASONS: dict[int, str] = {
     START: "start",
     ONSET: "onset",
     FORCE: "force",
+    PEAK: "peak",
     DROP: "drop",
     AMB_EVENT: "amb_event",
     LOAD_STEP: "load_step",
     BLADE_LOSS: "blade_loss",
     END: "end",
 }
+#: share of event_budget kept for ``peak`` events (the other events stop before it)
+PEAK_RESERVE = 0.5
 NEVER = -(1 << 62)  # grid index of "no contact yet" (k - NEVER does not overflow)
 
 Rows = tuple[np.ndarray, ...]  # (t, speed, x, v, aux, amb): the kernel's Output columns
@@ -109,34 +116,58 @@ class Settings:
 
 
 # --- the decision: pure functions of arrays ------------------------------------------------
-def detect(
-    k: np.ndarray,
-    normal: np.ndarray,
-    prev_normal: np.ndarray,
-    last_contact: np.ndarray,
-    force_limit: np.ndarray,
-    window: int,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Events in rows ``k`` (n,) with normal forces ``normal`` (n, n_aux).
+class Trackers(NamedTuple):
+    """Per bearing, what the rows so far leave for the next one (all (n_aux,))."""
 
-    ``prev_normal`` (n_aux,) is the normal force of the row before, ``last_contact``
-    (n_aux,) the grid index of the last row in contact before (:data:`NEVER`). Returns
-    (event grid indices, their flags ONSET | FORCE, the new prev_normal, the new
-    last_contact).
+    normal: np.ndarray  # normal force of the last row [N]
+    last_contact: np.ndarray  # grid index of the last row in contact (NEVER: none)
+    last_above: np.ndarray  # grid index of the last row above the force limit (NEVER)
+    peak: np.ndarray  # largest normal force of any row so far [N]
+
+    @classmethod
+    def start(cls, n_aux: int) -> Trackers:
+        never = np.full(n_aux, NEVER, dtype=np.int64)
+        return cls(np.zeros(n_aux), never, never.copy(), np.zeros(n_aux))
+
+
+def _rises_after_quiet(
+    k: np.ndarray, on: np.ndarray, on_before: np.ndarray, last: np.ndarray, window: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Rows where ``on`` (n, n_aux) switches on after more than ``window`` grid steps off
+    (``last``: grid index of the last row on before these); returns (rises, new last)."""
+    kon = np.where(on, k[:, None], NEVER)
+    seen = np.maximum.accumulate(np.vstack([last[None, :], kon]), axis=0)
+    return on & ~on_before & (k[:, None] - seen[:-1] > window), seen[-1].copy()
+
+
+def detect(
+    k: np.ndarray, normal: np.ndarray, tr: Trackers, force_limit: np.ndarray, window: int
+) -> tuple[np.ndarray, np.ndarray, Trackers]:
+    """Events in rows ``k`` (n,) with normal forces ``normal`` (n, n_aux), after the rows
+    summarized by ``tr``: ONSET (contact after more than ``window`` without), FORCE (above
+    ``force_limit`` after more than ``window`` below it: a force oscillating about the
+    limit is one event, not one per crossing), PEAK (above the limit and above every
+    earlier row's force on that bearing: the largest impacts so far). Returns (event grid
+    indices, their flags, the trackers after these rows).
     """
     n = len(k)
     if n == 0:
-        return np.zeros(0, np.int64), np.zeros(0, np.int64), prev_normal, last_contact
-    normal = np.asarray(normal, dtype=float).reshape(n, -1)
-    before = np.vstack([prev_normal[None, :], normal[:-1]])
-    touch = normal > 0.0
-    kc = np.where(touch, k[:, None], NEVER)
-    last = np.maximum.accumulate(np.vstack([last_contact[None, :], kc]), axis=0)
-    onset = touch & ~(before > 0.0) & (k[:, None] - last[:-1] > window)
-    force = (normal > force_limit) & ~(before > force_limit)
-    flags = np.where(onset.any(axis=1), ONSET, 0) | np.where(force.any(axis=1), FORCE, 0)
+        return np.zeros(0, np.int64), np.zeros(0, np.int64), tr
+    normal = np.asarray(normal, dtype=float).reshape(n, len(tr.normal))
+    before = np.vstack([tr.normal[None, :], normal[:-1]])
+    onset, last_contact = _rises_after_quiet(k, normal > 0.0, before > 0.0, tr.last_contact, window)
+    above = normal > force_limit
+    force, last_above = _rises_after_quiet(k, above, before > force_limit, tr.last_above, window)
+    best = np.maximum.accumulate(np.vstack([tr.peak[None, :], normal]), axis=0)
+    peak = above & (normal > best[:-1])
+    flags = (
+        np.where(onset.any(axis=1), ONSET, 0)
+        | np.where(force.any(axis=1), FORCE, 0)
+        | np.where(peak.any(axis=1), PEAK, 0)
+    )
     at = np.flatnonzero(flags)
-    return k[at], flags[at].astype(np.int64), normal[-1].copy(), last[-1].copy()
+    out = Trackers(normal[-1].copy(), last_contact, last_above, best[-1].copy())
+    return k[at], flags[at].astype(np.int64), out
 
 
 def add_windows(
@@ -152,8 +183,9 @@ def add_windows(
 
     ``used``: grid points of event windows after ``k_switch`` so far; an event whose new
     points do not fit in the budget is counted in ``not_kept`` instead (an END event always
-    fits). Windows entirely before ``k_switch`` are already full-rate and not listed.
-    Returns (windows, used, not_kept). One Python iteration per event, never per row.
+    fits; events without PEAK fit only below (1 - PEAK_RESERVE) x budget). Windows entirely
+    before ``k_switch`` are already full-rate and not listed. Returns (windows, used,
+    not_kept). One Python iteration per event, never per row.
     """
     out = [list(map(int, r)) for r in windows]
     w = s.window
@@ -167,7 +199,8 @@ def add_windows(
         new = hi - max(lo, s.k_switch, last_hi + 1) + 1
         new = max(new, 0)
         if not fl & END:
-            if used + new > s.budget:
+            limit = s.budget if fl & PEAK else int((1.0 - PEAK_RESERVE) * s.budget)
+            if used + new > limit:
                 not_kept += 1
                 continue
             used += new
@@ -209,8 +242,7 @@ class EventRows:
 
     def __init__(self, s: Settings, n_aux: int) -> None:
         self.s = s
-        self.prev_normal = np.zeros(n_aux)
-        self.last_contact = np.full(n_aux, NEVER, dtype=np.int64)
+        self.tr = Trackers.start(n_aux)
         start = [[0, s.k_switch - 1, START]] if s.k_switch > 0 else []
         self.windows = np.array(start, dtype=np.int64).reshape(-1, 3)
         self.used = 0
@@ -225,10 +257,7 @@ class EventRows:
         if len(rows[0]):
             rows = tuple(np.array(r, copy=True) for r in rows)
             k = grid_index(rows[0], s.dt)
-            ek, ef, self.prev_normal, self.last_contact = detect(
-                k, rows[4][:, :, AUX_N], self.prev_normal, self.last_contact,
-                s.force_limit, s.window,
-            )  # fmt: skip
+            ek, ef, self.tr = detect(k, rows[4][:, :, AUX_N], self.tr, s.force_limit, s.window)
             sk_, sf = s.scheduled_k, s.scheduled_flags
             due = (sk_ > self.newest) & (sk_ <= k[-1])
             ek, ef = merge_events(ek, ef, sk_[due], sf[due])
@@ -272,8 +301,7 @@ class EventRows:
     def to_arrays(self) -> dict[str, np.ndarray]:
         """Everything that decides later rows, as arrays (a checkpoint saves them)."""
         out = {
-            "prev_normal": self.prev_normal,
-            "last_contact": self.last_contact,
+            **{f"tracker_{name}": v for name, v in self.tr._asdict().items()},
             "windows": self.windows,
             "counters": np.array([self.used, self.not_kept, self.newest], dtype=np.int64),
         }
@@ -283,8 +311,7 @@ class EventRows:
 
     def load_arrays(self, a: dict[str, np.ndarray]) -> None:
         """Restore :meth:`to_arrays` (a resumed run)."""
-        self.prev_normal = np.array(a["prev_normal"], dtype=float)
-        self.last_contact = np.array(a["last_contact"], dtype=np.int64)
+        self.tr = Trackers(*(np.array(a[f"tracker_{name}"]) for name in Trackers._fields))
         self.windows = np.array(a["windows"], dtype=np.int64).reshape(-1, 3)
         self.used, self.not_kept, self.newest = (int(x) for x in a["counters"])
         tail = [a[f"tail_{i}"] for i in range(6) if f"tail_{i}" in a]
