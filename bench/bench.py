@@ -471,9 +471,7 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--repeat", type=int, default=3, help="median of N runs per task")
     ap.add_argument("--no-sweep", action="store_true", help="skip the sweep throughput")
     ap.add_argument("--no-decks", action="store_true", help="skip the per-deck analyses")
-    ap.add_argument(
-        "--no-long", action="store_true", help="skip the whole 30000 rpm spin-down (~2.5 min of CPU)"
-    )
+    ap.add_argument("--no-long", action="store_true", help="skip the whole 30000 rpm spin-down")
     ap.add_argument("--out", type=Path, default=None, help="JSON file to write")
     args = ap.parse_args(argv)
     stamp = datetime.now().strftime("%Y-%m-%d-%H%M%S")

@@ -281,6 +281,17 @@ def _transient(g: h5py.Group) -> dict[str, Any]:
         "wall_time_s": wall,
         "steps_per_second": steps / wall if wall > 0 else None,
         **_energy_audit(g),
+        **_event_rows(g),
+    }
+
+
+def _event_rows(g: h5py.Group) -> dict:
+    """Full-rate segments of a thinned history (absent in files of older versions)."""
+    if "event_windows" not in g:
+        return {}
+    return {
+        "event_windows": int(g["event_windows"][()]),
+        "events_not_kept": int(g["events_not_kept"][()]),
     }
 
 
@@ -407,6 +418,12 @@ def _format_transient(tr: dict[str, Any], units: UnitSystem) -> list[str]:
         lines.append(f"    {tr['message']}")
     if "energy_residual" in tr:
         lines.append(f"    energy balance residual {tr['energy_residual']:.2e} of the energy moved")
+    if tr.get("event_windows"):
+        lost = tr.get("events_not_kept", 0)
+        lines.append(
+            f"    thinned history: {tr['event_windows']} full-rate segments (start, events, end)"
+            + (f"; {lost} later events beyond the event budget thinned" if lost else "")
+        )
     lines.append(f"    verdict: {tr['verdict'].upper()} ({'; '.join(tr['verdict_reasons'])})")
     for w in tr.get("dt_warnings", []):
         lines.append(f"    warning: {w}")

@@ -129,6 +129,11 @@ class TransientResult:
     step_ratio: np.ndarray = field(default_factory=lambda: np.ones(1, dtype=int))
     step_ratio_time: np.ndarray = field(default_factory=lambda: np.zeros(1))
     dt_changes: int = 0
+    # event rows of a thinned history (analyses/transient/event_rows.py): full-rate
+    # segments in /transient/history/event_windows (start, events, end) and the events
+    # whose window did not fit in output_stride_after.event_budget (thinned)
+    event_windows: int = 0
+    events_not_kept: int = 0
     UNITS = {
         "dt": "s",
         "t_reached": "s",
@@ -196,6 +201,8 @@ class TransientResult:
         "step_ratio": "1",
         "step_ratio_time": "s",
         "dt_changes": "1",
+        "event_windows": "1",
+        "events_not_kept": "1",
     }
     DIMS = {
         **{

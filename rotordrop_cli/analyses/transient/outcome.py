@@ -115,6 +115,8 @@ def summarize(
         drag_impulse=float(acc.drag_impulse[0]),
         **_envelope_fields(run),
         **_step_fields(run, st),
+        event_windows=0 if run.events is None else len(run.events.windows),
+        events_not_kept=0 if run.events is None else run.events.not_kept,
         **assessed,
     )
 
