@@ -289,13 +289,39 @@ def test_energy_audit_closes_to_round_off_on_a_linear_rotor() -> None:
 
 def test_energy_audit_through_impacts() -> None:
     """Drop at 2000 rad/s with friction and contact damping (two-layer contact): residual
-    < 1e-5 of the energy moved (measured 9e-7: Newton tolerance and the contact-force
-    nonlinearity within a step). Friction on the spinning shaft feeds the lateral motion
-    (drawn from the spin), so the contact term's sign is not fixed."""
+    < 1e-9 of the energy moved (measured 1.5e-11, round-off and the Newton tolerance; it
+    was 9e-7 while the Newton block at the contact DOFs was the transpose of K_eff^-1, see
+    the next test). Friction on the spinning shaft feeds the lateral motion (drawn from
+    the spin), so the contact term's sign is not fixed."""
     _, res, _ = run(flexible_deck(t_end=0.02))
     e = dict(zip(res.energy_terms, res.energy, strict=True))
     assert res.impacts.sum() > 0 and e["w_contact"] != 0.0
-    assert abs(res.energy_residual) < 1e-5
+    assert abs(res.energy_residual) < 1e-9
+
+
+def test_newton_block_is_the_inverse_of_the_unsymmetric_effective_matrix() -> None:
+    """Hss[i, j] = K_eff^-1[s_i, s_j] (dense inverse, independent of the banded solves) at
+    speed, where Omega G makes K_eff unsymmetric: the x-y cross terms at a bearing then
+    change sign under transposition (with the transpose the 50000 rpm spin-down created
+    energy through its contacts, README 'Spin-down')."""
+    from rotordrop_cli.analyses.transient import setup
+    from rotordrop_cli.model.dofs import X
+
+    deck = flexible_deck()
+    model = compile_model(deck)
+    w, h = 5000.0, 1e-5
+    active = [False] * len(model.ambs)
+    ls = setup.linear_system(model, active, w)
+    sup = setup.support_tables(model, active, w)[0]
+    s = np.array([model.dofs.node(model.node_of(a.station), c) for a in model.aux_bearings
+                  for c in (X, Y)])  # fmt: skip
+    op = setup.implicit_operators(ls, s, h, 0.25, 0.5, w, 0.0, sup)
+    keff = ls.K + 2.0 / h * (ls.C + w * ls.G) + 4.0 / h**2 * ls.M
+    ref = np.linalg.inv(keff)[np.ix_(s, s)]
+    asym = np.abs(ref - ref.T).max()
+    assert asym > 1e-4 * np.abs(ref).max()  # the test can tell the transpose apart
+    assert np.abs(op.Hss - ref).max() < 1e-9 * asym
+    np.testing.assert_allclose(op.HsT[:, s], ref.T, rtol=0, atol=1e-9 * asym)
 
 
 def test_energy_audit_shows_wilson_numerical_dissipation() -> None:

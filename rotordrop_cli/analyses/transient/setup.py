@@ -464,7 +464,10 @@ def implicit_operators(
         MCG=BandMatrices(np.stack([c0 * bd.M, C, -bd.G]), used.astype(np.int64)),
         B=csr(B),
         HsT=H,
-        Hss=np.ascontiguousarray(H[:, s_dofs]),
+        # Hss[i, j] = K_eff^-1[s_i, s_j] = H[j, s_i]: the transpose of H[:, s], which
+        # differs once the gyroscopic Omega G makes K_eff unsymmetric (Newton solved the
+        # cross terms with the wrong sign and the state q = q_lin + H f left it)
+        Hss=np.ascontiguousarray(H[:, s_dofs].T),
         Zi=np.ascontiguousarray(Zi),
         Zq=np.ascontiguousarray(Zq),
         sup=sup,
