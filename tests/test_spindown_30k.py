@@ -51,7 +51,7 @@ def test_decks_are_rotating_race_spindowns_with_thermal(name: str) -> None:
     start = {"nedo_spindown_30k": 30000, "nedo_spindown_50k": 50000}[name]
     assert tr.speed.kind == "coastdown" and tr.speed.start == pytest.approx(start * RPM)
     assert tr.stop_speed == pytest.approx(300 * RPM)
-    numerics = {"nedo_spindown_30k": ("newmark", 0.01), "nedo_spindown_50k": ("wilson", 1e-3)}
+    numerics = {"nedo_spindown_30k": ("newmark", 0.01), "nedo_spindown_50k": ("newmark", 0.01)}
     assert (tr.method, tr.speed_tolerance) == numerics[name]
     for a in d.aux_bearings:
         assert a.race is not None and a.race.inertia == J_R
@@ -146,42 +146,88 @@ def test_predictor_alone_creates_energy_in_the_30k_coast(
     assert abs(r.energy_residual) > 0.2
 
 
-@pytest.fixture(scope="module")
-def run50k(tmp_path_factory: pytest.TempPathFactory):  # noqa: ANN201
-    return _run(SCEN / "nedo_spindown_50k.toml", tmp_path_factory.mktemp("s50"))
+# --- from 50000 rpm (README "Spin-down"): the drop overloads the bearings; the audit closes ---
+FIRST_50K = '[analyses.transient]\nt_end = "0.2 s"\n'
 
 
-@pytest.mark.long
-def test_50k_spindown_fails_located(run50k) -> None:  # noqa: ANN001
-    """The honest answer from 50000 rpm: the backup bearings are overloaded within the
-    first second (README: Newton fails at 0.64 s, peaks 18-23 kN), a located fail."""
-    model, _, r, _ = run50k
-    assert r.status in ("diverged", "newton_failed")
-    assert r.t_reached < 5.0
-    assert f"t = {r.t_reached:.6g} s" in r.message
+def _check_50k_drop(model, r) -> None:  # noqa: ANN001
+    """Both bearings above C0, located in the verdict, with the coast-down bookkeeping
+    exact."""
     assert r.verdict == "fail"
-    assert np.any(r.peak_force > C0)
-    for b, a in enumerate(model.aux_bearings):
-        if r.peak_force[b] > C0:
-            assert any(
-                x.startswith(f"{a.name}: peak force") and "C0 = 10000 N" in x
-                for x in r.verdict_reasons
-            )
-    assert any(x.startswith("the run did not finish") for x in r.verdict_reasons)
-    # the coast-down bookkeeping holds up to the failure
+    assert np.all(r.peak_force > C0)
+    for a in model.aux_bearings:
+        assert any(
+            x.startswith(f"{a.name}: peak force") and "C0 = 10000 N" in x for x in r.verdict_reasons
+        )
     J = model.mass_properties.polar
     assert J * (50000 * RPM - r.final_speed) == pytest.approx(
         r.friction_impulse + r.drag_impulse, rel=1e-9
     )
 
 
+@pytest.mark.slow
+def test_50k_drop_overloads_the_bearings_with_the_energy_audit_closed(tmp_path: Path) -> None:
+    """The deck's first 0.2 s (newmark, 1 %, corrected engine): no Newton failure, peaks of
+    ~27-32 kN at both bearings at ~0.12 s (3 x C0), the energy audit closed (measured
+    -5e-7 over 1 s; it was 0.1-0.4 with the transposed Newton block)."""
+    model, _, r, _ = _run(SCEN / "nedo_spindown_50k.toml", tmp_path, FIRST_50K)
+    assert r.status == "ok" and r.t_reached == pytest.approx(0.2)
+    _check_50k_drop(model, r)
+    assert np.all((r.peak_time > 0.1) & (r.peak_time < 0.15))
+    assert abs(r.energy_residual) < 1e-5
+
+
+@pytest.mark.slow
+def test_transposed_newton_block_created_the_energy_of_the_50k_runs(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The finding: with the Newton block at the contact DOFs transposed (Hss = H[:, s],
+    the engine before this fix; K_eff is unsymmetric through Omega G) the same 0.2 s create
+    energy through the contacts in the rolling backward whirl after the impacts (0.1-0.4
+    of the energy moved; the earlier 50k runs' Newton failure at 0.64 s and their unclosed
+    audits)."""
+    from rotordrop_cli.analyses.transient import setup
+
+    built = setup.implicit_operators
+
+    def transposed(*args, **kwargs):  # noqa: ANN002, ANN003, ANN202
+        op = built(*args, **kwargs)
+        return op._replace(Hss=np.ascontiguousarray(op.Hss.T))
+
+    monkeypatch.setattr(setup, "implicit_operators", transposed)
+    _, _, r, _ = _run(SCEN / "nedo_spindown_50k.toml", tmp_path, FIRST_50K)
+    assert r.energy_residual > 0.05
+
+
+@pytest.fixture(scope="module")
+def run50k(tmp_path_factory: pytest.TempPathFactory):  # noqa: ANN201
+    tmp = tmp_path_factory.mktemp("s50")  # the whole coast: the deck stops at 1 s
+    return _run(SCEN / "nedo_spindown_50k.toml", tmp, '[analyses.transient]\nt_end = "400 s"\n')
+
+
 @pytest.mark.long
 @pytest.mark.xfail(
     strict=True,
-    reason="from 50000 rpm the drop above the free-free mode (43152 rpm) throws the journals "
-    "into a backward whirl and Newton fails at ~0.64 s (peaks 18-23 kN, energy audit not "
-    "closed: possibly numerical); the spin-down to rest is not delivered (README 'Spin-down')",
+    reason="not verified: with the corrected engine (energy audit closed) the 50000 rpm "
+    "coast runs, but in a forward whirl on the rolling races (~0.15 x spin, peaks 15-30 kN) "
+    "after the drop impacts it costs ~140 s of wall per simulated second; the run to rest "
+    "(~260 s simulated) was not completed (README 'Spin-down')",
 )
 def test_50k_spindown_reaches_rest(run50k) -> None:  # noqa: ANN001
-    _, _, r, _ = run50k
-    assert r.status == "ok" and "stopped" in r.message
+    """Outcome A's checks: to rest on the torque balance through the races (1 %), the audit
+    closed, the verdict a fail on the peaks above C0 (the drop impacts)."""
+    model, _, r, h = run50k
+    J = model.mass_properties.polar
+    assert r.status == "ok" and "stopped" in r.message, r.message
+    t, w, race = h["time"][:], h["speed"][:], h["race_speed"][:]
+    assert J * (50000 * RPM - r.final_speed) == pytest.approx(
+        r.friction_impulse + r.drag_impulse, 1e-9
+    )
+    races = sum(
+        J_R * race[-1, b] + np.trapezoid(T0_R * np.tanh(race[:, b]) + C_R * race[:, b], t)
+        for b in range(2)
+    )
+    drag = np.trapezoid(T0 * np.sign(w) + C2 * w * np.abs(w), t)
+    assert J * (50000 * RPM - r.final_speed) == pytest.approx(races + drag, rel=0.01)
+    assert abs(r.energy_residual) < 1e-3
+    _check_50k_drop(model, r)
