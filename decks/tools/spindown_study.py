@@ -136,6 +136,7 @@ VARIANTS_50K: dict[str, tuple[float, float, dict[str, Any], dict[str, Any]]] = {
     "50k_vreg1e-2": (50000, 1.0, {**NM, "speed_tolerance": 1e-2}, {"friction_velocity": 1e-2}),
     "50k_dt1e-5_0.3": (50000, 0.3, {**NM, "speed_tolerance": 1e-2}, {}),
     "50k_dt5e-6_0.3": (50000, 0.3, {**NM, "speed_tolerance": 1e-2, "dt": 5e-6}, {}),
+    "50k_tol1e-3_0.3": (50000, 0.3, {**NM, "speed_tolerance": 1e-3}, {}),
     "50k_dt2.5e-6_0.3": (50000, 0.3, {**NM, "speed_tolerance": 1e-2, "dt": 2.5e-6}, {}),
     "50k_0.16": (50000, 0.16, {**NM, "speed_tolerance": 1e-2}, {}),
     "50k_rtol1e-12_0.16": (
