@@ -1,6 +1,7 @@
 """The full spin-downs from 30 000 rpm and from the 50 000 rpm maximum
-(decks/scenarios/nedo_spindown_30k.toml, nedo_spindown_50k.toml) and the finding on the
-earlier 30 000 rpm divergence (README "Spin-down").
+(decks/scenarios/nedo_spindown_30k.toml, nedo_spindown_50k.toml) and the findings on the
+earlier 30 000 rpm divergence (the speed correction) and on the earlier 50 000 rpm Newton
+failure (the transposed Newton block) (README "Spin-down").
 
 Independent answers for the spin-down to rest on rolling races: the rotor's speed drop
 against the torque the races take, sum_b (R / R_r) [J_r w_b,end + int (T0_r tanh(w_b) +
@@ -199,35 +200,18 @@ def test_transposed_newton_block_created_the_energy_of_the_50k_runs(
     assert r.energy_residual > 0.05
 
 
-@pytest.fixture(scope="module")
-def run50k(tmp_path_factory: pytest.TempPathFactory):  # noqa: ANN201
-    tmp = tmp_path_factory.mktemp("s50")  # the whole coast: the deck stops at 1 s
-    return _run(SCEN / "nedo_spindown_50k.toml", tmp, '[analyses.transient]\nt_end = "400 s"\n')
-
-
 @pytest.mark.long
-@pytest.mark.xfail(
-    strict=True,
-    reason="not verified: with the corrected engine (energy audit closed) the 50000 rpm "
-    "coast runs, but in a forward whirl on the rolling races (~0.15 x spin, peaks 15-30 kN) "
-    "after the drop impacts it costs ~140 s of wall per simulated second; the run to rest "
-    "(~260 s simulated) was not completed (README 'Spin-down')",
-)
-def test_50k_spindown_reaches_rest(run50k) -> None:  # noqa: ANN001
-    """Outcome A's checks: to rest on the torque balance through the races (1 %), the audit
-    closed, the verdict a fail on the peaks above C0 (the drop impacts)."""
-    model, _, r, h = run50k
-    J = model.mass_properties.polar
-    assert r.status == "ok" and "stopped" in r.message, r.message
-    t, w, race = h["time"][:], h["speed"][:], h["race_speed"][:]
-    assert J * (50000 * RPM - r.final_speed) == pytest.approx(
-        r.friction_impulse + r.drag_impulse, 1e-9
-    )
-    races = sum(
-        J_R * race[-1, b] + np.trapezoid(T0_R * np.tanh(race[:, b]) + C_R * race[:, b], t)
-        for b in range(2)
-    )
-    drag = np.trapezoid(T0 * np.sign(w) + C2 * w * np.abs(w), t)
-    assert J * (50000 * RPM - r.final_speed) == pytest.approx(races + drag, rel=0.01)
-    assert abs(r.energy_residual) < 1e-3
+def test_50k_spindown_reaches_rest_on_the_torque_balance(tmp_path: Path) -> None:
+    """272.5 s simulated (~50 min of wall on 2 loaded cores; README 'Spin-down'): to rest,
+    on the balance through the races (1 %) and the closed-form stop time (1 %), the audit
+    closed (measured -1.8e-7); the verdict a fail on the drop/whirl peaks above C0 (both
+    bearings, within the first 10 s) and the race speed, rolling/settled at the end."""
+    model, d, r, h = _run(SCEN / "nedo_spindown_50k.toml", tmp_path)
+    _check_rolling_balance(model, r, h, 50000 * RPM)
+    assert 260 < r.t_reached < 285
     _check_50k_drop(model, r)
+    assert np.all(r.peak_time < 10.0)
+    assert any("race speed" in x and "limiting speed 24000 rpm" in x for x in r.verdict_reasons)
+    assert r.motion == ("rolling/settled", "rolling/settled")
+    assert np.all(r.temperature_max < d.assessment.max_temperature)
+    assert abs(r.energy_residual) < 1e-5
