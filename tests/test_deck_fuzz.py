@@ -122,6 +122,10 @@ def _mutation() -> st.SearchStrategy[tuple[str, Any]]:
     )
 
 
+#: a leading number of a string value ("12-element rotor" is 12, not "12-e")
+_NUMBER = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)(.*)", re.S)
+
+
 def _apply(data: dict[str, Any], path: Path_, kind: str, arg: Any) -> dict[str, Any]:
     data = copy.deepcopy(data)
     parent: Any = data
@@ -136,7 +140,7 @@ def _apply(data: dict[str, Any], path: Path_, kind: str, arg: Any) -> dict[str, 
     elif kind == "scale":
         if isinstance(old, int | float) and not isinstance(old, bool):
             parent[last] = old * arg
-        elif isinstance(old, str) and (m := re.match(r"\s*([-+0-9.eE]+)(.*)", old)):
+        elif isinstance(old, str) and (m := _NUMBER.match(old)):
             parent[last] = f"{float(m.group(1)) * arg!r}{m.group(2)}"
         else:
             parent[last] = arg
