@@ -135,3 +135,46 @@ def test_band_factor_from_diagonals_and_unit_solves(n: int, w: int) -> None:
     np.testing.assert_allclose(H, np.linalg.inv(A)[:, dofs].T, rtol=0, atol=1e-13)
     with pytest.raises(ArithmeticError):
         la.band_factor_diagonals(np.zeros((1, 2)), np.arange(2))
+
+
+def test_envelope_and_zero_diagonals_are_skipped_exactly() -> None:
+    """A beam-like pattern: a "mass" on the even offsets, a "gyroscopic" matrix on the odd
+    ones (no shared diagonal), rows starting inside the band. The solve over each row's
+    envelope and the product over each matrix's own diagonals give bit for bit what the
+    full band gives (the skipped terms are exact zeros), and match NumPy."""
+    n, w = 60, 6
+    rng = np.random.default_rng(11)
+    i, j = np.indices((n, n))
+    off = j - i
+    M = np.where((np.abs(off) <= w) & (off % 2 == 0), rng.normal(size=(n, n)), 0.0)
+    G = np.where((np.abs(off) <= w - 1) & (off % 2 == 1), rng.normal(size=(n, n)), 0.0)
+    M[np.abs(off) > 2 * (i % 3)] = 0.0  # a profile: rows starting at different columns
+    A = M + G + 20 * np.eye(n)
+    perm = np.arange(n, dtype=np.int64)
+    band = la.band_factor(A, perm, w)
+    assert np.any(band.l_first > np.maximum(0, np.arange(n) - w))  # some rows start later
+    full = band._replace(
+        l_first=np.maximum(0, np.arange(n) - w), u_end=np.minimum(n, np.arange(n) + w + 1)
+    )
+    b = rng.normal(size=n)
+    x, xf = np.empty(n), np.empty(n)
+    la.band_solve(band, b, x, np.empty(n))
+    la.band_solve(full, b, xf, np.empty(n))
+    np.testing.assert_array_equal(x, xf)
+    np.testing.assert_allclose(x, np.linalg.solve(A, b), rtol=0, atol=1e-13)
+    bm = la.band_matrices([M, A, G], perm, w)
+    assert bm.used.min() == 0 and bm.used.max() == 1
+    allused = bm._replace(used=np.ones_like(bm.used))
+    v = rng.normal(size=(3, n))
+    for with_c in (True, False):
+        out, ref = np.ones(n), np.ones(n)
+        la.band3_matvec_add(bm, v[0], v[1], v[2], with_c, out)
+        la.band3_matvec_add(allused, v[0], v[1], v[2], with_c, ref)
+        np.testing.assert_array_equal(out, ref)
+        dense = M @ v[0] + A @ v[1] + (G @ v[2] if with_c else 0.0)
+        np.testing.assert_allclose(out, 1 + dense, rtol=1e-12, atol=1e-12)
+    out, ref = np.zeros(n), np.zeros(n)
+    la.band_matvec_add(bm, 2, v[2], out)
+    la.band_matvec_add(allused, 2, v[2], ref)
+    np.testing.assert_array_equal(out, ref)
+    np.testing.assert_allclose(out, G @ v[2], rtol=1e-12, atol=1e-12)

@@ -45,6 +45,8 @@ class Band(NamedTuple):
     lu: np.ndarray  # (n, 2 w + 1)
     perm: np.ndarray  # (n,) int64
     inv_diag: np.ndarray  # (n,) 1 / U[i, i]
+    l_first: np.ndarray  # (n,) int64 first nonzero column of row i of L (i: none)
+    u_end: np.ndarray  # (n,) int64 one past the last nonzero column of row i of U (i + 1: none)
 
 
 class BandMatrices(NamedTuple):
@@ -52,11 +54,21 @@ class BandMatrices(NamedTuple):
     diagonals: ``d[k, w + o, i] = (P A_k P^T)[i, i + o]`` (zero outside the matrix).
 
     A product is 2 w + 1 passes of contiguous multiply-adds (vectorized, no index
-    arrays); ``diags`` lists the diagonals that are not zero in every matrix.
+    arrays); ``diags`` lists the diagonals that are not zero in every matrix and ``used``
+    which matrices are not zero on each of them (a mass matrix and a gyroscopic matrix
+    of a beam share no diagonal in the band order: a pass skips the zero ones).
     """
 
     d: np.ndarray  # (n_mat, 2 w + 1, n)
     diags: np.ndarray  # (n_used,) int64 offsets o + w of the used diagonals
+    used: np.ndarray  # (n_mat, n_used) int64, 1 where matrix k is not zero on diags[j]
+
+
+def band_stack(d: np.ndarray, diags: np.ndarray) -> BandMatrices:
+    """:class:`BandMatrices` of the diagonal storage ``d`` restricted to ``diags``."""
+    diags = np.asarray(diags, dtype=np.int64)
+    used = (np.abs(d[:, diags, :]).sum(axis=2) > 0).astype(np.int64)
+    return BandMatrices(d, diags, np.ascontiguousarray(used.reshape(d.shape[0], len(diags))))
 
 
 def csr(A: np.ndarray) -> CSR:
@@ -133,8 +145,7 @@ def band_matrices(mats: list[np.ndarray], perm: np.ndarray, w: int) -> BandMatri
         if len(off) and np.abs(off).max() > w:
             raise ValueError("band_matrices: a matrix is wider than the band")
         d[k, off + w, rows] = Ap[rows, cols]
-    used = np.flatnonzero(np.abs(d).sum(axis=(0, 2)) > 0).astype(np.int64)
-    return BandMatrices(d, used)
+    return band_stack(d, np.flatnonzero(np.abs(d).sum(axis=(0, 2)) > 0))
 
 
 def half_bandwidth(pattern: np.ndarray, perm: np.ndarray) -> int:
@@ -149,7 +160,8 @@ def band3_matvec_add(
     """out += A_0 x + A_1 y (+ A_2 z), every vector in the band order (diagonal passes).
 
     Each pass works on slices with an unsigned counter: no negative-index wraparound
-    test, so the loop vectorizes.
+    test, so the loop vectorizes. A pass adds the terms of the matrices not zero on its
+    diagonal, in the order 0, 1, 2 (the zero terms it skips would add exact zeros).
     """
     d = A.d
     n = out.shape[0]
@@ -159,24 +171,43 @@ def band3_matvec_add(
         o = c - w
         lo, hi = max(0, -o), min(n, n - o)
         m = uint64(hi - lo)
-        xs, ys, os = x[lo + o : hi + o], y[lo + o : hi + o], out[lo:hi]
-        a0, a1 = d[0, c, lo:hi], d[1, c, lo:hi]
-        if with_c:
-            zs, a2 = z[lo + o : hi + o], d[2, c, lo:hi]
+        os = out[lo:hi]
+        u0, u1 = A.used[0, k] != 0, A.used[1, k] != 0
+        u2 = with_c and A.used[2, k] != 0
+        xs, ys, zs = x[lo + o : hi + o], y[lo + o : hi + o], z[lo + o : hi + o]
+        a0, a1, a2 = d[0, c, lo:hi], d[1, c, lo:hi], d[2, c, lo:hi]
+        if u0 and u1 and u2:
             for i in range(m):
                 os[i] += a0[i] * xs[i] + a1[i] * ys[i] + a2[i] * zs[i]
-        else:
+        elif u0 and u1:
             for i in range(m):
                 os[i] += a0[i] * xs[i] + a1[i] * ys[i]
+        elif u1 and u2:
+            for i in range(m):
+                os[i] += a1[i] * ys[i] + a2[i] * zs[i]
+        elif u0 and u2:
+            for i in range(m):
+                os[i] += a0[i] * xs[i] + a2[i] * zs[i]
+        elif u0:
+            for i in range(m):
+                os[i] += a0[i] * xs[i]
+        elif u1:
+            for i in range(m):
+                os[i] += a1[i] * ys[i]
+        elif u2:
+            for i in range(m):
+                os[i] += a2[i] * zs[i]
 
 
 @kernel
 def band_matvec_add(A: BandMatrices, k: int, x: np.ndarray, out: np.ndarray) -> None:
-    """out += A_k x, vectors in the band order."""
+    """out += A_k x, vectors in the band order (the diagonals where A_k is not zero)."""
     d = A.d
     n = out.shape[0]
     w = (d.shape[1] - 1) // 2
     for c0 in range(A.diags.shape[0]):
+        if A.used[k, c0] == 0:
+            continue
         c = A.diags[c0]
         o = c - w
         lo, hi = max(0, -o), min(n, n - o)
@@ -194,6 +225,25 @@ def bandwidth_order(A: np.ndarray) -> np.ndarray:
     return np.asarray(reverse_cuthill_mckee(pattern, symmetric_mode=True), dtype=np.int64)
 
 
+def _finish(lu: np.ndarray, perm: np.ndarray, w: int, ok: bool) -> Band:
+    """The :class:`Band` of factors ``lu`` (rows of U scaled to a unit diagonal) with the
+    envelope of each row: the solves skip the zeros outside it (Gaussian elimination
+    without pivoting fills no entry left of a row's first nonzero, nor right of a
+    column's last)."""
+    n = lu.shape[0]
+    inv = 1.0 / lu[:, w] if ok else np.ones(n)
+    if ok:
+        _scale_upper(lu, inv, w)
+    i = np.arange(n)
+    if w == 0:
+        return Band(lu, perm, inv, i.astype(np.int64), (i + 1).astype(np.int64))
+    low, up = lu[:, :w] != 0.0, lu[:, w + 1 :] != 0.0
+    first = np.where(low.any(axis=1), i - w + np.argmax(low, axis=1), i)
+    last = w - 1 - np.argmax(up[:, ::-1], axis=1)  # last nonzero offset - 1
+    end = np.where(up.any(axis=1), i + 2 + last, i + 1)
+    return Band(lu, perm, inv, first.astype(np.int64), end.astype(np.int64))
+
+
 def band_factor(A: np.ndarray, perm: np.ndarray | None = None, w: int | None = None) -> Band:
     """Banded LU of ``A`` after a reverse Cuthill-McKee permutation (or ``perm``, with a
     band of half width ``w`` at least A's); checked on x = 1."""
@@ -209,9 +259,7 @@ def band_factor(A: np.ndarray, perm: np.ndarray | None = None, w: int | None = N
     lu = np.zeros((n, 2 * w + 1))
     lu[rows, cols - rows + w] = Ap[rows, cols]
     ok = _band_lu(lu, w)
-    band = Band(lu, perm, 1.0 / lu[:, w] if ok else np.ones(n))
-    if ok:
-        _scale_upper(lu, band.inv_diag, w)
+    band = _finish(lu, perm, w, ok)
     ones = np.ones(n)
     x = np.empty(n)
     if ok:
@@ -228,9 +276,8 @@ def band_factor_diagonals(d: np.ndarray, perm: np.ndarray) -> Band:
     n = d.shape[1]
     lu = np.ascontiguousarray(d.T)  # lu[i, o + w] = A_p[i, i + o] = d[o + w, i]
     ok = _band_lu(lu, w)
-    band = Band(lu, perm, 1.0 / lu[:, w] if ok else np.ones(n))
+    band = _finish(lu, perm, w, ok)
     if ok:
-        _scale_upper(lu, band.inv_diag, w)
         x = np.empty(n)
         band_solve_ordered(band, d.sum(axis=0), x)  # A 1 in the band order
     if not ok or not np.all(np.abs(x - 1.0) <= 1e-6):
@@ -276,10 +323,12 @@ def _scale_upper(lu: np.ndarray, inv: np.ndarray, w: int) -> None:
 def band_solve_ordered(band: Band, work: np.ndarray, out: np.ndarray) -> None:
     """out = A^-1 b for ``work`` = P b (b in the band order; ``work`` is overwritten).
 
-    Each row's sum ends with the term of the row just solved, so the dependency chain
-    from row to row is one multiply-add.
+    Each row's sum runs over its envelope only (the zeros outside it would add exact
+    zeros) and ends with the term of the row just solved, so the dependency chain from
+    row to row is one multiply-add.
     """
     lu, perm, inv = band.lu, band.perm, band.inv_diag
+    first, end = band.l_first, band.u_end
     n = lu.shape[0]
     w = (lu.shape[1] - 1) // 2
     if w == 0:  # diagonal
@@ -287,17 +336,18 @@ def band_solve_ordered(band: Band, work: np.ndarray, out: np.ndarray) -> None:
             out[perm[i]] = work[i] * inv[i]
         return
     for i in range(1, n):  # L y = P b (row slices, unsigned counters: no wraparound tests)
-        j0 = max(0, i - w)
-        row = lu[i, j0 - i + w : w]  # L[i, j0 .. i - 1]
-        ws = work[j0:i]
-        last = uint64(i - j0 - 1)
-        s = work[i]
-        for j in range(last):
-            s -= row[j] * ws[j]
-        work[i] = s - row[last] * ws[last]
+        j0 = first[i]
+        if j0 < i:
+            row = lu[i, j0 - i + w : w]  # L[i, j0 .. i - 1]
+            ws = work[j0:i]
+            last = uint64(i - j0 - 1)
+            s = work[i]
+            for j in range(last):
+                s -= row[j] * ws[j]
+            work[i] = s - row[last] * ws[last]
     for i in range(n - 1, -1, -1):  # (D^-1 U) x = D^-1 y
         s = work[i] * inv[i]
-        j1 = min(n, i + w + 1)
+        j1 = end[i]
         if j1 > i + 1:
             row = lu[i, w + 1 : w + j1 - i]  # U'[i, i + 1 .. j1 - 1]
             ws = work[i + 1 : j1]

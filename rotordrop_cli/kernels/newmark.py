@@ -349,11 +349,31 @@ def implicit_step(
                     g[i] = u[i] - ql[s_dofs[i]] - hf
                     gnorm = max(gnorm, abs(g[i]))
                     unorm = max(unorm, abs(u[i]))
+                for b in range(nb):  # race residuals (backward Euler, see the tangent)
+                    if ridx[b] >= 0:
+                        r = int(ridx[b])
+                        alpha = race_acceleration(aux[b], info[b, AUX_T], u[r])[0]
+                        g[r] = u[r] - st.race_w[b] - h * alpha
+                        gnorm = max(gnorm, abs(g[r]) * aux[b, RACE_R] * h)  # as slip distance
+                cnt.newton_total[0] += 1
+                if gnorm <= cfg.atol + cfg.rtol * unorm:
+                    converged = True
+                    cnt.newton_max[0] = max(cnt.newton_max[0], it + 1)
+                    break
+                if gnorm > g_prev and backtracks < 6:  # the last step made it worse: halve it
+                    for i in range(k_unk):
+                        du[i] *= 0.5
+                        u[i] -= du[i]
+                    backtracks += 1
+                    continue
+                backtracks = 0
+                g_prev = gnorm
+                # the tangent, only for an update: I - H_SS (dF/dq + c1 dF/dq') from the
+                # nonzero entries of each column of the force tangent (2 x 2 blocks, AMB
+                # pairs; the same sums without their zeros)
                 for i in range(k_unk):
                     for j in range(k_unk):
                         jac[i, j] = 0.0
-                # tangent I - H_SS (dF/dq + c1 dF/dq'): only the nonzero entries of each column
-                # of the force tangent (2 x 2 blocks, AMB pairs; the same sums without their zeros)
                 tang, kidx, kcnt = wk.tang, wk.kidx, wk.kcnt
                 for j in range(m):
                     c = 0
@@ -381,27 +401,12 @@ def implicit_step(
                         continue
                     r = int(ridx[b])
                     p = aux[b]
-                    alpha, da_dt, da_dw = race_acceleration(p, info[b, AUX_T], u[r])
+                    da_dt, da_dw = race_acceleration(p, info[b, AUX_T], u[r])[1:]
                     # backward Euler (L-stable): a light race makes the rolling mode stiff,
                     # and the trapezoidal rule would let the slip ring at the Nyquist rate
-                    g[r] = u[r] - st.race_w[b] - h * alpha
                     for k in range(2):
                         jac[r, 2 * b + k] = -h * da_dt * (wk.dtf[b, k] + c1 * wk.dtf[b, 2 + k])
                     jac[r, r] = 1.0 - h * (da_dw - da_dt * wk.dtf[b, 4] * p[RACE_R])
-                    gnorm = max(gnorm, abs(g[r]) * p[RACE_R] * h)  # as slip distance
-                cnt.newton_total[0] += 1
-                if gnorm <= cfg.atol + cfg.rtol * unorm:
-                    converged = True
-                    cnt.newton_max[0] = max(cnt.newton_max[0], it + 1)
-                    break
-                if gnorm > g_prev and backtracks < 6:  # the last step made it worse: halve it
-                    for i in range(k_unk):
-                        du[i] *= 0.5
-                        u[i] -= du[i]
-                    backtracks += 1
-                    continue
-                backtracks = 0
-                g_prev = gnorm
                 for i in range(k_unk):
                     du[i] = -g[i]
                 if not small_solve(jac, du, k_unk):

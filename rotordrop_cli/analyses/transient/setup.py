@@ -29,9 +29,9 @@ from rotordrop_cli.kernels import contact as ck
 from rotordrop_cli.kernels.energy import EnergyOps
 from rotordrop_cli.kernels.forcing import COASTDOWN, CONSTANT, LINEAR, TABLE, Loads, SpeedParams
 from rotordrop_cli.kernels.linalg import (
-    BandMatrices,
     band_factor_diagonals,
     band_matrices,
+    band_stack,
     band_unit_solves,
     bandwidth_order,
     csr,
@@ -461,7 +461,7 @@ def implicit_operators(
     used = np.flatnonzero((np.abs(C) + np.abs(bd.M) + np.abs(bd.G)).sum(axis=1) > 0)
     return Implicit(
         band=band,
-        MCG=BandMatrices(np.stack([c0 * bd.M, C, -bd.G]), used.astype(np.int64)),
+        MCG=band_stack(np.stack([c0 * bd.M, C, -bd.G]), used),
         B=csr(B),
         HsT=H,
         Hss=np.ascontiguousarray(H[:, s_dofs]),
