@@ -80,13 +80,15 @@ def aux_forces(
                 jq[i + r, i + c] = jac[r, c]
                 jv[i + r, i + c] = jac[r, 2 + c]
         # F depends on the race speed through v_t only: dF/dw_r = -R_r dT/dv_t (s, -c)
-        dx, dy = s_dofs_u[i] - p[3], s_dofs_u[i + 1] - p[4]
-        rr = math.hypot(dx, dy)
+        # (a fixed race is no Newton unknown: no column)
         jr[i, b] = 0.0
         jr[i + 1, b] = 0.0
-        if rr > 0.0:
-            jr[i, b] = -p[RACE_R] * dtf[b, 4] * dy / rr
-            jr[i + 1, b] = p[RACE_R] * dtf[b, 4] * dx / rr
+        if p[RACE_J] > 0.0:
+            dx, dy = s_dofs_u[i] - p[3], s_dofs_u[i + 1] - p[4]
+            rr = math.hypot(dx, dy)
+            if rr > 0.0:
+                jr[i, b] = -p[RACE_R] * dtf[b, 4] * dy / rr
+                jr[i + 1, b] = p[RACE_R] * dtf[b, 4] * dx / rr
         info[b, AUX_FX] = fx
         info[b, AUX_FY] = fy
         info[b, AUX_N] = nf

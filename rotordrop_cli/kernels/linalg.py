@@ -22,6 +22,7 @@ class CSR(NamedTuple):
     indptr: np.ndarray  # (n_rows + 1,) int64
     indices: np.ndarray  # (nnz,) int64
     data: np.ndarray  # (nnz,)
+    rows: np.ndarray  # (nnz,) int64 row of each entry (entry-wise loops: :func:`csr_form`)
 
 
 class CSR3(NamedTuple):
@@ -77,7 +78,10 @@ def csr(A: np.ndarray) -> CSR:
     rows, cols = np.nonzero(A)
     indptr = np.zeros(A.shape[0] + 1, dtype=np.int64)
     np.add.at(indptr, rows + 1, 1)
-    return CSR(np.cumsum(indptr), cols.astype(np.int64), np.ascontiguousarray(A[rows, cols]))
+    return CSR(
+        np.cumsum(indptr), cols.astype(np.int64), np.ascontiguousarray(A[rows, cols]),
+        rows.astype(np.int64),
+    )  # fmt: skip
 
 
 def csr3(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> CSR3:
@@ -122,16 +126,25 @@ def csr_matvec_add(A: CSR, x: np.ndarray, alpha: float, out: np.ndarray) -> None
 
 @kernel
 def csr_form(A: CSR, y: np.ndarray, x: np.ndarray) -> float:
-    """The bilinear form y' A x (no temporaries)."""
-    s = 0.0
-    for i in range(A.indptr.shape[0] - 1):
-        if y[i] == 0.0:
-            continue
-        r = 0.0
-        for k in range(A.indptr[i], A.indptr[i + 1]):
-            r += A.data[k] * x[A.indices[k]]
-        s += y[i] * r
-    return s
+    """The bilinear form y' A x (no temporaries).
+
+    Entry by entry over four running sums (no per-row loop set-up, no single dependency
+    chain): the same sum as row by row up to round-off.
+    """
+    rows, cols, a = A.rows, A.indices, A.data
+    nnz = a.shape[0]
+    s0 = s1 = s2 = s3 = 0.0
+    k = 0
+    while k + 4 <= nnz:
+        s0 += y[rows[k]] * a[k] * x[cols[k]]
+        s1 += y[rows[k + 1]] * a[k + 1] * x[cols[k + 1]]
+        s2 += y[rows[k + 2]] * a[k + 2] * x[cols[k + 2]]
+        s3 += y[rows[k + 3]] * a[k + 3] * x[cols[k + 3]]
+        k += 4
+    while k < nnz:
+        s0 += y[rows[k]] * a[k] * x[cols[k]]
+        k += 1
+    return (s0 + s1) + (s2 + s3)
 
 
 def band_matrices(mats: list[np.ndarray], perm: np.ndarray, w: int) -> BandMatrices:
@@ -324,8 +337,8 @@ def band_solve_ordered(band: Band, work: np.ndarray, out: np.ndarray) -> None:
     """out = A^-1 b for ``work`` = P b (b in the band order; ``work`` is overwritten).
 
     Each row's sum runs over its envelope only (the zeros outside it would add exact
-    zeros) and ends with the term of the row just solved, so the dependency chain from
-    row to row is one multiply-add.
+    zeros) and ends with the term of the row just solved, taken from a register, so the
+    dependency chain from row to row is one multiply-add.
     """
     lu, perm, inv = band.lu, band.perm, band.inv_diag
     first, end = band.l_first, band.u_end
@@ -335,16 +348,20 @@ def band_solve_ordered(band: Band, work: np.ndarray, out: np.ndarray) -> None:
         for i in range(n):
             out[perm[i]] = work[i] * inv[i]
         return
+    prev = work[0]  # the row just solved, kept in a register (no store-to-load wait)
     for i in range(1, n):  # L y = P b (row slices, unsigned counters: no wraparound tests)
         j0 = first[i]
+        s = work[i]
         if j0 < i:
             row = lu[i, j0 - i + w : w]  # L[i, j0 .. i - 1]
             ws = work[j0:i]
             last = uint64(i - j0 - 1)
-            s = work[i]
             for j in range(last):
                 s -= row[j] * ws[j]
-            work[i] = s - row[last] * ws[last]
+            s = s - row[last] * prev
+            work[i] = s
+        prev = s
+    prev = 0.0
     for i in range(n - 1, -1, -1):  # (D^-1 U) x = D^-1 y
         s = work[i] * inv[i]
         j1 = end[i]
@@ -353,8 +370,9 @@ def band_solve_ordered(band: Band, work: np.ndarray, out: np.ndarray) -> None:
             ws = work[i + 1 : j1]
             for j in range(uint64(j1 - i - 2), uint64(0), -1):
                 s -= row[j] * ws[j]
-            s -= row[0] * ws[0]
+            s -= row[0] * prev
         work[i] = s
+        prev = s
     for i in range(n):
         out[perm[i]] = work[i]
 
