@@ -333,20 +333,20 @@ def _scale_upper(lu: np.ndarray, inv: np.ndarray, w: int) -> None:
 
 
 @kernel
-def band_solve_ordered(band: Band, work: np.ndarray, out: np.ndarray) -> None:
-    """out = A^-1 b for ``work`` = P b (b in the band order; ``work`` is overwritten).
+def band_substitute(band: Band, work: np.ndarray) -> None:
+    """work = P A^-1 P^T work in place (the band order): the two substitutions.
 
     Each row's sum runs over its envelope only (the zeros outside it would add exact
     zeros) and ends with the term of the row just solved, taken from a register, so the
     dependency chain from row to row is one multiply-add.
     """
-    lu, perm, inv = band.lu, band.perm, band.inv_diag
+    lu, inv = band.lu, band.inv_diag
     first, end = band.l_first, band.u_end
     n = lu.shape[0]
     w = (lu.shape[1] - 1) // 2
     if w == 0:  # diagonal
         for i in range(n):
-            out[perm[i]] = work[i] * inv[i]
+            work[i] = work[i] * inv[i]
         return
     prev = work[0]  # the row just solved, kept in a register (no store-to-load wait)
     for i in range(1, n):  # L y = P b (row slices, unsigned counters: no wraparound tests)
@@ -373,8 +373,24 @@ def band_solve_ordered(band: Band, work: np.ndarray, out: np.ndarray) -> None:
             s -= row[0] * prev
         work[i] = s
         prev = s
-    for i in range(n):
+
+
+@kernel
+def band_solve_ordered(band: Band, work: np.ndarray, out: np.ndarray) -> None:
+    """out = A^-1 b for ``work`` = P b (b in the band order; ``work`` is overwritten)."""
+    band_substitute(band, work)
+    perm = band.perm
+    for i in range(perm.shape[0]):
         out[perm[i]] = work[i]
+
+
+@kernel
+def band_solve_ordered_add(band: Band, work: np.ndarray, out: np.ndarray) -> None:
+    """out += A^-1 b for ``work`` = P b (``work`` is overwritten)."""
+    band_substitute(band, work)
+    perm = band.perm
+    for i in range(perm.shape[0]):
+        out[perm[i]] += work[i]
 
 
 @kernel

@@ -49,6 +49,7 @@ from rotordrop_cli.kernels.linalg import (
     band3_matvec_add,
     band_matvec_add,
     band_solve_ordered,
+    band_solve_ordered_add,
     csr_matvec_add,
     small_solve,
 )
@@ -227,9 +228,10 @@ def implicit_step(
         v_t = v + hv * a
         qt[k] = q_t
         vt[k] = v_t
-        tmp[k] = c1 * q_t - v_t
         px[i] = q_t
         py[i] = c1 * q_t - v_t
+        if nz > 0:
+            tmp[k] = c1 * q_t - v_t
         if gyro or varying:
             v_p = v + h * a
             q_p = q + h * v + 0.5 * h * h * a
@@ -270,6 +272,8 @@ def implicit_step(
         if pas > 0:
             f = st.f
             H = op.HsT
+            last = pas == n_pass - 1  # the state change of the last pass is not needed
+            keep = varying or not last
             for i in range(n):
                 k = perm[i]
                 qk = ql[k]
@@ -277,8 +281,9 @@ def implicit_step(
                     qk += f[j] * H[j, k]
                 dq_k = qk - wk.qp[k]
                 dv_k = vt[k] + c1 * (qk - qt[k]) - wk.vp[k]
-                wk.s_q[k] = dq_k
-                wk.s_v[k] = dv_k
+                if keep:
+                    wk.s_q[k] = dq_k
+                    wk.s_v[k] = dv_k
                 pz[i] = dw * dv_k + dwd * dq_k
                 rp[i] = 0.0
             band_matvec_add(op.MCG, 2, pz, rp)  # -G (dw dv + dwd dq)
@@ -288,11 +293,11 @@ def implicit_step(
                 subtract_change(op.sup, w_theta, wk.s_q, wk.s_v, wk.sup_k, wk.sup_c, rhs)
                 for i in range(n):
                     rp[i] += rhs[perm[i]]
-            band_solve_ordered(op.band, rp, tmp)
-            for i in range(n):
-                ql[i] += tmp[i]
-                wk.qp[i] += wk.s_q[i]
-                wk.vp[i] += wk.s_v[i]
+            band_solve_ordered_add(op.band, rp, ql)
+            if not last:
+                for i in range(n):
+                    wk.qp[i] += wk.s_q[i]
+                    wk.vp[i] += wk.s_v[i]
         if m > 0:
             u, g, du, vs, fs = wk.u, wk.g, wk.du, wk.vs, wk.fs
             jq, jv, jr, jac, info = wk.jq, wk.jv, wk.jr, wk.jac, wk.info
