@@ -6,8 +6,11 @@ chunk kernel, the operator builds and the drop-assessment set-up timed from outs
 component of a step on that end state in compiled loops (microseconds per call, CPU
 time): the whole chunk, the step alone, the state backup, the energy audit, the per-step
 record (statistics, peaks, divergence) and, inside the step, the load response, the
-fused sparse product, the banded solve, the dense Newton-DOF update and the controller
-products. "newton + rest" is the step minus the parts timed inside it.
+fused sparse product, the banded solve, the dense Newton-DOF update, the contact forces
+(as many evaluations as the run made per step) and the controller products. "newton + rest"
+is the step minus the parts timed inside it; "corrector pass" is the step minus the same
+step without the fixed-point pass of the speed/support correction (``Settings.corrector``
+= 0; zero while the speed is constant).
 Timings are never asserted in tests; the machine is shared, read the load printed.
 """
 
@@ -213,6 +216,8 @@ def profile(name: str, model: Any, opt: Any, hist: Any = None, asmt: Any = None)
     ]
     cfg = cfg._replace(speed_tol=1e30, stride=0, k0=0, t_base=float(st.t[0]), stop_speed=0.0)
     n = 2000 if model.n_dof < 400 else 500
+    # contact forces per step: one per Newton iterate (all passes) and one at the new state
+    per_step = r.newton_iterations / max(r.steps, 1) + 1.0 if len(s) else 0.0
     res: dict[str, float] = {}
     rows = [
         ("chunk (steps + audit + record)", lambda k: _loop_chunk(
@@ -220,6 +225,9 @@ def profile(name: str, model: Any, opt: Any, hist: Any = None, asmt: Any = None)
             _clone(acc), _clone(cnt), en, _clone_tuple(ds))),
         ("  implicit_step", lambda k: _loop_step(
             _clone(st), wk, op, ctl, ld, sp, aux.copy(), ambs, s, sch, cfg, k, _clone(cnt))),
+        ("  implicit_step without the corrector pass", lambda k: _loop_step(
+            _clone(st), wk, op, ctl, ld, sp, aux.copy(), ambs, s, sch,
+            cfg._replace(corrector=0), k, _clone(cnt))),
         ("  state backup copy_into", lambda k: _loop_copy(st, _clone(bk), k)),
         ("  energy_step", lambda k: _loop_energy(bk, _clone(st), en, ld, aux, wk, _clone(acc), k)),
         ("  record_step (row off)", lambda k: _loop_record(
@@ -235,7 +243,8 @@ def profile(name: str, model: Any, opt: Any, hist: Any = None, asmt: Any = None)
             op.band, wk.rhs.copy(), wk.ql.copy(), wk.band.copy(), k)),
         ("  step: Newton-DOF update (HsT)", lambda k: _loop_dense(
             op.HsT, st.f, wk.tmp.copy(), k)),
-        ("  step: aux_forces (x3 per step)", lambda k: _loop_aux(aux.copy(), s, st, wk, 3 * k)),
+        (f"  step: aux_forces (x{per_step:.2f} per step)", lambda k: _loop_aux(
+            aux.copy(), s, st, wk, max(1, round(per_step * k)))),
     ]  # fmt: skip
     if op.Zq.shape[0]:
         rows.append(("  step: controller Zq, Ev, Eq, A", lambda k: (
@@ -246,6 +255,9 @@ def profile(name: str, model: Any, opt: Any, hist: Any = None, asmt: Any = None)
         res[label] = _us(fn, n)
     inside = sum(v for k, v in res.items() if k.startswith("  step:"))
     res["  step: newton + rest (difference)"] = res["  implicit_step"] - inside
+    res["  corrector pass (difference)"] = (
+        res["  implicit_step"] - res["  implicit_step without the corrector pass"]
+    )
     band_w = (op.band.lu.shape[1] - 1) // 2
     print(
         f"\n{name}: {model.n_dof} DOF, {r.steps} steps, status {r.status}, "
