@@ -30,7 +30,7 @@ from rotordrop_cli.kernels.forcing import (
     unbalance_force,
 )
 from rotordrop_cli.kernels.jit import kernel
-from rotordrop_cli.kernels.linalg import CSR, BandMatrices, band_matvec_add, csr_form
+from rotordrop_cli.kernels.linalg import CSR, csr_form
 from rotordrop_cli.kernels.state import AUX_DELTA
 from rotordrop_cli.kernels.supports import Supports, forces_work
 
@@ -39,8 +39,7 @@ class EnergyOps(NamedTuple):
     """What the audit needs besides the state: force matrices and load DOFs."""
 
     Cs: CSR  # structural damping
-    G: BandMatrices  # gyroscopic, one matrix by diagonals in the order ``perm``
-    perm: np.ndarray  # (n,) int64 band order of G (kernels.linalg.Band.perm)
+    G: CSR  # gyroscopic
     B: CSR  # (n, nz) linear-AMB control force -B z
     bearings: Supports  # linear bearings (pedestal links included)
     ambk: Supports  # linear-AMB stiffness and damping
@@ -55,24 +54,6 @@ class EnergyOps(NamedTuple):
 @kernel
 def _pair_work(dofs: np.ndarray, dq: np.ndarray, i: int, f0: tuple, f1: tuple) -> float:
     return 0.5 * (dq[dofs[2 * i]] * (f0[0] + f1[0]) + dq[dofs[2 * i + 1]] * (f0[1] + f1[1]))
-
-
-@kernel
-def _dot(x: np.ndarray, y: np.ndarray) -> float:
-    """x . y over four running sums (no single dependency chain)."""
-    n = x.shape[0]
-    s0 = s1 = s2 = s3 = 0.0
-    k = 0
-    while k + 4 <= n:
-        s0 += x[k] * y[k]
-        s1 += x[k + 1] * y[k + 1]
-        s2 += x[k + 2] * y[k + 2]
-        s3 += x[k + 3] * y[k + 3]
-        k += 4
-    while k < n:
-        s0 += x[k] * y[k]
-        k += 1
-    return (s0 + s1) + (s2 + s3)
 
 
 @kernel
@@ -91,21 +72,14 @@ def energy_step(
     w0, w1 = bk.omega[0], st.omega[0]
     wd0, wd1 = bk.omega_dot[0], st.omega_dot[0]
     t0, t1 = bk.t[0], st.t[0]
-    xm = wk.vp  # mean structural-damping argument over the step
-    # the gyroscopic work dq' G x in the band order of G: x = mean of Omega q' + Omega' q
-    perm, dqb, xb, gx = en.perm, wk.px, wk.py, wk.pz
+    xm = wk.vp  # mean structural-damping and gyroscopic arguments over the step
     for i in range(n):
-        k = perm[i]
-        d = st.q[k] - bk.q[k]
-        dq[k] = d
-        xm[k] = 0.5 * (bk.v[k] + st.v[k])
-        dqb[i] = d
-        xb[i] = 0.5 * (w0 * bk.v[k] + w1 * st.v[k] + wd0 * bk.q[k] + wd1 * st.q[k])
-        gx[i] = 0.0
+        dq[i] = st.q[i] - bk.q[i]
+        wk.vp[i] = 0.5 * (bk.v[i] + st.v[i])
+        wk.tmp[i] = 0.5 * (w0 * bk.v[i] + w1 * st.v[i] + wd0 * bk.q[i] + wd1 * st.q[i])
     if en.Cs.indices.shape[0] > 0:
         acc.w_structural[0] -= csr_form(en.Cs, dq, xm)
-    band_matvec_add(en.G, 0, xb, gx)
-    acc.w_drive[0] -= _dot(dqb, gx)
+    acc.w_drive[0] -= csr_form(en.G, dq, wk.tmp)
     # linear bearings and linear AMBs, net of their stored elastic energy
     if en.bearings.dofs.shape[0] > 0:
         wb, eb = forces_work(en.bearings, w0, w1, bk.q, bk.v, st.q, st.v, wk.sup_k, wk.sup_c)

@@ -380,15 +380,13 @@ def energy_operators(
 ) -> EnergyOps:
     """Force matrices and load DOFs of the energy audit (kernels/energy.py) of one phase."""
     _, bear, amb = support_tables(model, active, 0.0)
-    bd = ls.banded
     B = ls.amb.B.copy()
     B[ls.pinned] = 0.0
     shock = loads.shock_dirs.copy()
     shock[:, ls.pinned] = 0.0
     return EnergyOps(
         Cs=csr(_decouple(model.C, ls.pinned, 0.0)),
-        G=band_stack(bd.G[None], np.flatnonzero(np.abs(bd.G).sum(axis=1) > 0)),
-        perm=bd.perm,
+        G=csr(_decouple(ls.G, ls.pinned, 0.0)),
         B=csr(B),
         bearings=bear,
         ambk=amb,
