@@ -118,7 +118,7 @@ def _wrap(d: float) -> float:
     return d
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # inlined: ds is a tuple of ~70 arrays
 def begin_step(ds: DropStats, t: float, dt: float) -> tuple[bool, int]:
     """The per-step part before the bearings: the final window's start and clock, the
     thermal operators' level for this dt. Returns (in the window, level)."""
@@ -137,7 +137,7 @@ def begin_step(ds: DropStats, t: float, dt: float) -> tuple[bool, int]:
     return in_win, level
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # inlined: ds is a tuple of ~70 arrays
 def update_bearing(
     ds: DropStats,
     b: int,
@@ -275,7 +275,7 @@ def update_bearing(
             ds.closure[b] = closure
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # inlined: ds is a tuple of ~70 arrays
 def end_step(ds: DropStats, t: float, spin_angle: float, dt: float) -> None:
     """The per-step part after the bearings: spin angle, temperature samples."""
     ds.spin_prev[0] = spin_angle
