@@ -118,177 +118,6 @@ def _wrap(d: float) -> float:
     return d
 
 
-@njit(cache=True, inline="always")  # inlined: ds is a tuple of ~70 arrays
-def begin_step(ds: DropStats, t: float, dt: float) -> tuple[bool, int]:
-    """The per-step part before the bearings: the final window's start and clock, the
-    thermal operators' level for this dt. Returns (in the window, level)."""
-    in_win = t > ds.window[0]
-    if in_win:
-        if ds.win_started[0] == 0.0:
-            ds.win_started[0] = 1.0
-            ds.win_spin0[0] = ds.spin_prev[0]
-            for b in range(ds.whirl_angle.shape[0]):
-                ds.win_angle0[b] = ds.whirl_angle[b]
-        ds.win_time[0] += dt
-    level = 0
-    if ds.thermal_on[0] > 0.0:
-        level = int(round(math.log2(ds.dt0[0] / dt)))
-        level = min(max(level, 0), ds.op_phi.shape[0] - 1)
-    return in_win, level
-
-
-@njit(cache=True, inline="always")  # inlined: ds is a tuple of ~70 arrays
-def update_bearing(
-    ds: DropStats,
-    b: int,
-    t: float,
-    spin_angle: float,
-    omega: float,
-    x: float,
-    y: float,
-    r: float,
-    vx: float,
-    vy: float,
-    fmag: float,
-    nf: float,
-    friction: float,
-    slip: float,
-    race_speed: float,
-    aux: np.ndarray,
-    dt: float,
-    in_win: bool,
-    level: int,
-) -> None:
-    """One bearing of :func:`update`: journal at (x, y) from the bearing centre, r = |(x, y)|,
-    velocity (vx, vy), contact force magnitude ``fmag``, normal force ``nf``, friction
-    force, slip speed and race speed at t."""
-    c = ds.clearance[b]
-    touching = nf > 0.0
-    # ---- episodes
-    if r < aux[b, R0] - ds.hysteresis[b]:
-        ds.armed[b] = 1.0
-        ds.t_unsettled[b] = t
-    if touching and ds.touching[b] == 0.0 and ds.armed[b] > 0.0:
-        if ds.episodes[b] > 0.0:
-            ds.episode_peak_sum[b] += ds.episode_peak[b]
-        ds.episodes[b] += 1.0
-        ds.episode_peak[b] = 0.0
-        ds.armed[b] = 0.0
-        ds.t_unsettled[b] = t
-        if ds.first_contact[b] < 0.0:
-            ds.first_contact[b] = t
-        if in_win:
-            ds.win_episodes[b] += 1.0
-    if touching:
-        old = ds.episode_peak[b]
-        if fmag > old:
-            for k in range(ds.over_force.shape[1]):
-                lvl = ds.over_force[b, k]
-                if old < lvl <= fmag:
-                    ds.over_count[b, k] += 1.0
-            ds.episode_peak[b] = fmag
-        if nf > ds.band_hi[b]:
-            ds.t_unsettled[b] = t
-        ds.impulse[b] += nf * dt
-        ds.contact_time[b] += dt
-    ds.touching[b] = 1.0 if touching else 0.0
-    if fmag > ds.peak[b]:
-        ds.peak[b] = fmag
-        ds.t_peak[b] = t
-    if r > ds.r_max[b]:
-        ds.r_max[b] = r
-    # ---- friction power (race speed by backward Euler: mean slip over the step)
-    power = friction * (slip + 0.5 * aux[b, RACE_R] * (race_speed - ds.race_prev[b]))
-    ds.race_prev[b] = race_speed
-    ds.friction_work[b] += power * dt
-    # ---- whirl angle about the bearing centre, unwrapped every step
-    if r >= ds.angle_radius[b]:
-        a = math.atan2(y, x)
-        if not math.isnan(ds.angle_prev[b]):
-            d = _wrap(a - ds.angle_prev[b])
-            # re-entering the tracked annulus across the centre: no turn to count
-            if ds.angle_tracked[b] > 0.0 or abs(d) <= 0.5 * math.pi:
-                ds.whirl_angle[b] += d
-        ds.angle_prev[b] = a
-        ds.angle_tracked[b] = 1.0
-    else:
-        ds.angle_tracked[b] = 0.0
-    th = ds.whirl_angle[b]
-    if th < ds.extreme[b, FORWARD]:
-        ds.extreme[b, FORWARD] = th
-        ds.onset[b, FORWARD] = -1.0
-    elif ds.onset[b, FORWARD] < 0.0 and th - ds.extreme[b, FORWARD] >= TWO_PI:
-        ds.onset[b, FORWARD] = t
-        ds.angle_at_onset[b, FORWARD] = th
-        ds.spin_at_onset[b, FORWARD] = spin_angle
-    if th > ds.extreme[b, BACKWARD]:
-        ds.extreme[b, BACKWARD] = th
-        ds.onset[b, BACKWARD] = -1.0
-    elif ds.onset[b, BACKWARD] < 0.0 and ds.extreme[b, BACKWARD] - th >= TWO_PI:
-        ds.onset[b, BACKWARD] = t
-        ds.angle_at_onset[b, BACKWARD] = th
-        ds.spin_at_onset[b, BACKWARD] = spin_angle
-    # ---- delevitation-severity integrals after the first contact
-    if ds.first_contact[b] >= 0.0:
-        ds.d_integral[b] += r / c * dt
-        ds.v_integral[b] += math.hypot(vx, vy) / (c * max(abs(omega), ds.omega_floor[b])) * dt
-        ds.t_after[b] += dt
-    # ---- final window
-    if in_win:
-        if fmag > ds.win_force_max[b]:
-            ds.win_force_max[b] = fmag
-        if touching:
-            ds.win_contact_time[b] += dt
-            ds.win_impulse[b] += nf * dt
-        ds.win_normal_min[b] = min(ds.win_normal_min[b], nf)
-        ds.win_normal_max[b] = max(ds.win_normal_max[b], nf)
-        ds.win_r_min[b] = min(ds.win_r_min[b], r)
-        ds.win_r_max[b] = max(ds.win_r_max[b], r)
-        m = ds.win_moments
-        m[b, 0] += r * dt
-        m[b, 1] += x * dt
-        m[b, 2] += y * dt
-        m[b, 3] += x * x * dt
-        m[b, 4] += y * y * dt
-    # ---- thermal network
-    if ds.thermal_on[0] > 0.0:
-        ds.heat_lost[b] += advance(
-            ds.theta[b],
-            ds.scratch,
-            ds.op_phi[level, b],
-            ds.op_gam[level, b],
-            ds.op_psi[level, b],
-            ds.op_lam[level, b],
-            ds.to_ambient[b],
-            power,
-        )
-        closure = 0.0
-        for i in range(ds.theta.shape[1]):
-            ds.theta_max[b] = max(ds.theta_max[b], ds.theta[b, i])
-            closure += ds.growth[b, i] * ds.theta[b, i]
-        shift = closure - ds.closure[b]
-        if shift != 0.0:  # thermal growth closes the clearance: the contact curve moves in
-            aux[b, R0] -= shift
-            if int(aux[b, KIND]) == PIECEWISE:
-                for j in range(int(aux[b, NLAY])):
-                    aux[b, RS0 + j] -= shift
-            ds.closure[b] = closure
-
-
-@njit(cache=True, inline="always")  # inlined: ds is a tuple of ~70 arrays
-def end_step(ds: DropStats, t: float, spin_angle: float, dt: float) -> None:
-    """The per-step part after the bearings: spin angle, temperature samples."""
-    ds.spin_prev[0] = spin_angle
-    if ds.thermal_on[0] > 0.0:
-        k = int(ds.sample_n[0])
-        if k < ds.sample_t.shape[0] and t >= k * ds.sample_every[0] - 1e-9 * dt:
-            ds.sample_t[k] = t
-            for b in range(ds.theta.shape[0]):  # explicit loops: no allocation (no NRT)
-                for i in range(ds.theta.shape[1]):
-                    ds.sample_theta[k, b, i] = ds.theta[b, i]
-            ds.sample_n[0] = k + 1
-
-
 @njit(cache=True)
 def update(
     ds: DropStats,
@@ -311,16 +140,145 @@ def update(
 
     ``force_x .. race_speed`` are the per-bearing contact outputs at t; ``aux`` is the
     contact table (its clearance is closed in place when thermal growth is on).
-    :func:`begin_step`, :func:`update_bearing` for each bearing, :func:`end_step`
-    (``kernels.state.record_step`` calls them itself, sharing r and |F|).
     """
-    in_win, level = begin_step(ds, t, dt)
-    for b in range(aux.shape[0]):
+    nb = aux.shape[0]
+    in_win = t > ds.window[0]
+    if in_win:
+        if ds.win_started[0] == 0.0:
+            ds.win_started[0] = 1.0
+            ds.win_spin0[0] = ds.spin_prev[0]
+            for b in range(nb):
+                ds.win_angle0[b] = ds.whirl_angle[b]
+        ds.win_time[0] += dt
+    level = 0
+    if ds.thermal_on[0] > 0.0:
+        level = int(round(math.log2(ds.dt0[0] / dt)))
+        level = min(max(level, 0), ds.op_phi.shape[0] - 1)
+    for b in range(nb):
+        c = ds.clearance[b]
         x = q[s_dofs[2 * b]] - aux[b, OX]
         y = q[s_dofs[2 * b + 1]] - aux[b, OY]
-        update_bearing(
-            ds, b, t, spin_angle, omega, x, y, math.hypot(x, y), v[s_dofs[2 * b]],
-            v[s_dofs[2 * b + 1]], math.hypot(force_x[b], force_y[b]), normal[b], friction[b],
-            slip[b], race_speed[b], aux, dt, in_win, level,
-        )  # fmt: skip
-    end_step(ds, t, spin_angle, dt)
+        r = math.hypot(x, y)
+        vx = v[s_dofs[2 * b]]
+        vy = v[s_dofs[2 * b + 1]]
+        nf = normal[b]
+        fmag = math.hypot(force_x[b], force_y[b])
+        touching = nf > 0.0
+        # ---- episodes
+        if r < aux[b, R0] - ds.hysteresis[b]:
+            ds.armed[b] = 1.0
+            ds.t_unsettled[b] = t
+        if touching and ds.touching[b] == 0.0 and ds.armed[b] > 0.0:
+            if ds.episodes[b] > 0.0:
+                ds.episode_peak_sum[b] += ds.episode_peak[b]
+            ds.episodes[b] += 1.0
+            ds.episode_peak[b] = 0.0
+            ds.armed[b] = 0.0
+            ds.t_unsettled[b] = t
+            if ds.first_contact[b] < 0.0:
+                ds.first_contact[b] = t
+            if in_win:
+                ds.win_episodes[b] += 1.0
+        if touching:
+            old = ds.episode_peak[b]
+            if fmag > old:
+                for k in range(ds.over_force.shape[1]):
+                    lvl = ds.over_force[b, k]
+                    if old < lvl <= fmag:
+                        ds.over_count[b, k] += 1.0
+                ds.episode_peak[b] = fmag
+            if nf > ds.band_hi[b]:
+                ds.t_unsettled[b] = t
+            ds.impulse[b] += nf * dt
+            ds.contact_time[b] += dt
+        ds.touching[b] = 1.0 if touching else 0.0
+        if fmag > ds.peak[b]:
+            ds.peak[b] = fmag
+            ds.t_peak[b] = t
+        if r > ds.r_max[b]:
+            ds.r_max[b] = r
+        # ---- friction power (race speed by backward Euler: mean slip over the step)
+        power = friction[b] * (slip[b] + 0.5 * aux[b, RACE_R] * (race_speed[b] - ds.race_prev[b]))
+        ds.race_prev[b] = race_speed[b]
+        ds.friction_work[b] += power * dt
+        # ---- whirl angle about the bearing centre, unwrapped every step
+        if r >= ds.angle_radius[b]:
+            a = math.atan2(y, x)
+            if not math.isnan(ds.angle_prev[b]):
+                d = _wrap(a - ds.angle_prev[b])
+                # re-entering the tracked annulus across the centre: no turn to count
+                if ds.angle_tracked[b] > 0.0 or abs(d) <= 0.5 * math.pi:
+                    ds.whirl_angle[b] += d
+            ds.angle_prev[b] = a
+            ds.angle_tracked[b] = 1.0
+        else:
+            ds.angle_tracked[b] = 0.0
+        th = ds.whirl_angle[b]
+        if th < ds.extreme[b, FORWARD]:
+            ds.extreme[b, FORWARD] = th
+            ds.onset[b, FORWARD] = -1.0
+        elif ds.onset[b, FORWARD] < 0.0 and th - ds.extreme[b, FORWARD] >= TWO_PI:
+            ds.onset[b, FORWARD] = t
+            ds.angle_at_onset[b, FORWARD] = th
+            ds.spin_at_onset[b, FORWARD] = spin_angle
+        if th > ds.extreme[b, BACKWARD]:
+            ds.extreme[b, BACKWARD] = th
+            ds.onset[b, BACKWARD] = -1.0
+        elif ds.onset[b, BACKWARD] < 0.0 and ds.extreme[b, BACKWARD] - th >= TWO_PI:
+            ds.onset[b, BACKWARD] = t
+            ds.angle_at_onset[b, BACKWARD] = th
+            ds.spin_at_onset[b, BACKWARD] = spin_angle
+        # ---- delevitation-severity integrals after the first contact
+        if ds.first_contact[b] >= 0.0:
+            ds.d_integral[b] += r / c * dt
+            ds.v_integral[b] += math.hypot(vx, vy) / (c * max(abs(omega), ds.omega_floor[b])) * dt
+            ds.t_after[b] += dt
+        # ---- final window
+        if in_win:
+            if fmag > ds.win_force_max[b]:
+                ds.win_force_max[b] = fmag
+            if touching:
+                ds.win_contact_time[b] += dt
+                ds.win_impulse[b] += nf * dt
+            ds.win_normal_min[b] = min(ds.win_normal_min[b], nf)
+            ds.win_normal_max[b] = max(ds.win_normal_max[b], nf)
+            ds.win_r_min[b] = min(ds.win_r_min[b], r)
+            ds.win_r_max[b] = max(ds.win_r_max[b], r)
+            m = ds.win_moments
+            m[b, 0] += r * dt
+            m[b, 1] += x * dt
+            m[b, 2] += y * dt
+            m[b, 3] += x * x * dt
+            m[b, 4] += y * y * dt
+        # ---- thermal network
+        if ds.thermal_on[0] > 0.0:
+            ds.heat_lost[b] += advance(
+                ds.theta[b],
+                ds.scratch,
+                ds.op_phi[level, b],
+                ds.op_gam[level, b],
+                ds.op_psi[level, b],
+                ds.op_lam[level, b],
+                ds.to_ambient[b],
+                power,
+            )
+            closure = 0.0
+            for i in range(ds.theta.shape[1]):
+                ds.theta_max[b] = max(ds.theta_max[b], ds.theta[b, i])
+                closure += ds.growth[b, i] * ds.theta[b, i]
+            shift = closure - ds.closure[b]
+            if shift != 0.0:  # thermal growth closes the clearance: the contact curve moves in
+                aux[b, R0] -= shift
+                if int(aux[b, KIND]) == PIECEWISE:
+                    for j in range(int(aux[b, NLAY])):
+                        aux[b, RS0 + j] -= shift
+                ds.closure[b] = closure
+    ds.spin_prev[0] = spin_angle
+    if ds.thermal_on[0] > 0.0:
+        k = int(ds.sample_n[0])
+        if k < ds.sample_t.shape[0] and t >= k * ds.sample_every[0] - 1e-9 * dt:
+            ds.sample_t[k] = t
+            for b in range(ds.theta.shape[0]):  # explicit loops: no allocation (no NRT)
+                for i in range(ds.theta.shape[1]):
+                    ds.sample_theta[k, b, i] = ds.theta[b, i]
+            ds.sample_n[0] = k + 1

@@ -20,7 +20,7 @@ import numpy as np
 
 from rotordrop_cli.kernels import drop_stats
 from rotordrop_cli.kernels.amb import N_AMB_OUT
-from rotordrop_cli.kernels.contact import OX, OY, R0, RACE_R
+from rotordrop_cli.kernels.contact import R0, RACE_R
 from rotordrop_cli.kernels.jit import kernel
 
 Shape = tuple[str | int, ...]
@@ -254,24 +254,22 @@ def record_step(
     ds: drop_stats.DropStats,
 ) -> bool:
     """THE per-accepted-step update: peaks, impacts, friction energy, the drop-assessment
-    statistics (:func:`~rotordrop_cli.kernels.drop_stats.update`, bearing by bearing with
-    the same r and |F|), divergence check and
+    statistics (:func:`~rotordrop_cli.kernels.drop_stats.update`), divergence check and
     (``row``) the output row. Returns True if diverged (a diverged step on the output grid
     is stored too; sub-steps of a halved step, ``on_grid`` False, never are)."""
     t = st.t[0]
-    in_win, level = drop_stats.begin_step(ds, t, dt)
+    drop_stats.update(
+        ds, t, st.phi[0], st.omega[0], st.q, st.v, s_dofs, aux,
+        info[:, AUX_FX], info[:, AUX_FY], info[:, AUX_N], info[:, AUX_T], info[:, AUX_VT],
+        info[:, AUX_RACE], dt,
+    )  # fmt: skip
     diverged = False
     for b in range(aux.shape[0]):
         nf = info[b, AUX_N]
         fmag = math.hypot(info[b, AUX_FX], info[b, AUX_FY])
-        jx, jy = s_dofs[2 * b], s_dofs[2 * b + 1]
-        x = st.q[jx] - aux[b, OX]
-        y = st.q[jy] - aux[b, OY]
+        x = st.q[s_dofs[2 * b]] - aux[b, 3]
+        y = st.q[s_dofs[2 * b + 1]] - aux[b, 4]
         r = math.hypot(x, y)
-        drop_stats.update_bearing(
-            ds, b, t, st.phi[0], st.omega[0], x, y, r, st.v[jx], st.v[jy], fmag, nf,
-            info[b, AUX_T], info[b, AUX_VT], info[b, AUX_RACE], aux, dt, in_win, level,
-        )  # fmt: skip
         if fmag > acc.peak[b]:
             acc.peak[b] = fmag
             acc.t_peak[b] = t
@@ -295,7 +293,6 @@ def record_step(
         acc.w_prev[b] = w_race
         if not (r <= div * aux[b, R0]):
             diverged = True
-    drop_stats.end_step(ds, t, st.phi[0], dt)
     for i in range(st.q.shape[0]):
         if not math.isfinite(st.q[i]):
             diverged = True
