@@ -49,6 +49,7 @@ from rotordrop_cli.kernels.linalg import (
     band3_matvec_add,
     band_matvec_add,
     band_solve_ordered,
+    band_solve_ordered_add,
     csr_matvec_add,
     small_solve,
 )
@@ -235,9 +236,10 @@ def implicit_step(
         v_t = v + hv * a
         qt[k] = q_t
         vt[k] = v_t
-        tmp[k] = c1 * q_t - v_t
         px[i] = q_t
         py[i] = c1 * q_t - v_t
+        if nz > 0:
+            tmp[k] = c1 * q_t - v_t
         if gyro or varying:
             v_p = v + h * a
             q_p = q + h * v + 0.5 * h * h * a
@@ -278,6 +280,8 @@ def implicit_step(
         if pas > 0:
             f = st.f
             H = op.HsT
+            last = pas == n_pass - 1  # the state change of the last pass is not needed
+            keep = varying or not last
             for i in range(n):
                 k = perm[i]
                 qk = ql[k]
@@ -285,8 +289,9 @@ def implicit_step(
                     qk += f[j] * H[j, k]
                 dq_k = qk - wk.qp[k]
                 dv_k = vt[k] + c1 * (qk - qt[k]) - wk.vp[k]
-                wk.s_q[k] = dq_k
-                wk.s_v[k] = dv_k
+                if keep:
+                    wk.s_q[k] = dq_k
+                    wk.s_v[k] = dv_k
                 pz[i] = dw * dv_k + dwd * dq_k
                 rp[i] = 0.0
             band_matvec_add(op.MCG, 2, pz, rp)  # -G (dw dv + dwd dq)
@@ -296,11 +301,11 @@ def implicit_step(
                 subtract_change(op.sup, w_theta, wk.s_q, wk.s_v, wk.sup_k, wk.sup_c, rhs)
                 for i in range(n):
                     rp[i] += rhs[perm[i]]
-            band_solve_ordered(op.band, rp, tmp)
-            for i in range(n):
-                ql[i] += tmp[i]
-                wk.qp[i] += wk.s_q[i]
-                wk.vp[i] += wk.s_v[i]
+            band_solve_ordered_add(op.band, rp, ql)
+            if not last:
+                for i in range(n):
+                    wk.qp[i] += wk.s_q[i]
+                    wk.vp[i] += wk.s_v[i]
         if m > 0:
             u, g, du, vs, fs = wk.u, wk.g, wk.du, wk.vs, wk.fs
             jq, jv, jr, jac, info = wk.jq, wk.jv, wk.jr, wk.jac, wk.info
@@ -357,11 +362,31 @@ def implicit_step(
                     g[i] = u[i] - ql[s_dofs[i]] - hf
                     gnorm = max(gnorm, abs(g[i]))
                     unorm = max(unorm, abs(u[i]))
+                for b in range(nb):  # race residuals (backward Euler, see the tangent)
+                    if ridx[b] >= 0:
+                        r = int(ridx[b])
+                        alpha = race_acceleration(aux[b], info[b, AUX_T], u[r])[0]
+                        g[r] = u[r] - st.race_w[b] - h * alpha
+                        gnorm = max(gnorm, abs(g[r]) * aux[b, RACE_R] * h)  # as slip distance
+                cnt.newton_total[0] += 1
+                if gnorm <= cfg.atol + cfg.rtol * unorm:
+                    converged = True
+                    cnt.newton_max[0] = max(cnt.newton_max[0], it + 1)
+                    break
+                if gnorm > g_prev and backtracks < 6:  # the last step made it worse: halve it
+                    for i in range(k_unk):
+                        du[i] *= 0.5
+                        u[i] -= du[i]
+                    backtracks += 1
+                    continue
+                backtracks = 0
+                g_prev = gnorm
+                # the tangent, only for an update: I - H_SS (dF/dq + c1 dF/dq') from the
+                # nonzero entries of each column of the force tangent (2 x 2 blocks, AMB
+                # pairs; the same sums without their zeros)
                 for i in range(k_unk):
                     for j in range(k_unk):
                         jac[i, j] = 0.0
-                # tangent I - H_SS (dF/dq + c1 dF/dq'): only the nonzero entries of each column
-                # of the force tangent (2 x 2 blocks, AMB pairs; the same sums without their zeros)
                 tang, kidx, kcnt = wk.tang, wk.kidx, wk.kcnt
                 for j in range(m):
                     c = 0
@@ -389,27 +414,12 @@ def implicit_step(
                         continue
                     r = int(ridx[b])
                     p = aux[b]
-                    alpha, da_dt, da_dw = race_acceleration(p, info[b, AUX_T], u[r])
+                    da_dt, da_dw = race_acceleration(p, info[b, AUX_T], u[r])[1:]
                     # backward Euler (L-stable): a light race makes the rolling mode stiff,
                     # and the trapezoidal rule would let the slip ring at the Nyquist rate
-                    g[r] = u[r] - st.race_w[b] - h * alpha
                     for k in range(2):
                         jac[r, 2 * b + k] = -h * da_dt * (wk.dtf[b, k] + c1 * wk.dtf[b, 2 + k])
                     jac[r, r] = 1.0 - h * (da_dw - da_dt * wk.dtf[b, 4] * p[RACE_R])
-                    gnorm = max(gnorm, abs(g[r]) * p[RACE_R] * h)  # as slip distance
-                cnt.newton_total[0] += 1
-                if gnorm <= cfg.atol + cfg.rtol * unorm:
-                    converged = True
-                    cnt.newton_max[0] = max(cnt.newton_max[0], it + 1)
-                    break
-                if gnorm > g_prev and backtracks < 6:  # the last step made it worse: halve it
-                    for i in range(k_unk):
-                        du[i] *= 0.5
-                        u[i] -= du[i]
-                    backtracks += 1
-                    continue
-                backtracks = 0
-                g_prev = gnorm
                 for i in range(k_unk):
                     du[i] = -g[i]
                 if not small_solve(jac, du, k_unk):
