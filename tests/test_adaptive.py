@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import rotordrop_cli as rd
-from rotordrop_cli.analyses.transient.driver import _ratio_fit
+from rotordrop_cli.analyses.transient.grid import ratio_fit as _ratio_fit
 from rotordrop_cli.deck import DeckError, parse_deck
 from rotordrop_cli.kernels import stepper as sk
 from rotordrop_cli.kernels.contact import N_COLUMNS, RACE_J, RACE_R

@@ -4,6 +4,7 @@
   output rows (layouts as data), :func:`~rotordrop_cli.kernels.state.record_step`;
 * :mod:`~rotordrop_cli.kernels.newmark`: schemes as data, the implicit step and chunk;
 * :mod:`~rotordrop_cli.kernels.rk4`: the explicit RK4 chunk;
+* :mod:`~rotordrop_cli.kernels.step_control`: adaptive steps (local error, contact changes);
 * :mod:`~rotordrop_cli.kernels.energy`: the energy audit of every step;
 * :mod:`~rotordrop_cli.kernels.supports`: speed-dependent bearing and AMB coefficients;
 * :mod:`~rotordrop_cli.kernels.linalg`: CSR products, banded LU, small dense solve.
@@ -37,10 +38,8 @@ from rotordrop_cli.kernels.newmark import (
     Implicit,
     Scheme,
     Settings,
-    contact_changed,
     implicit_chunk,
     implicit_step,
-    local_error,
     newmark,
     wilson,
 )
@@ -76,6 +75,7 @@ from rotordrop_cli.kernels.state import (
     scalars,
     store_row,
 )
+from rotordrop_cli.kernels.step_control import contact_changed, local_error
 
 #: the work terms of the energy audit (accumulator fields), see kernels/energy.py
 ENERGY_TERMS = tuple(name for name, _ in ACC_LAYOUT if name.startswith("w_") and name != "w_prev")

@@ -28,6 +28,7 @@ from rotordrop_cli.analyses.transient.checkpoint import Checkpointer
 from rotordrop_cli.analyses.transient.end_window import EndWindow
 from rotordrop_cli.analyses.transient.event_rows import EventRows
 from rotordrop_cli.analyses.transient.event_rows import Settings as EventSettings
+from rotordrop_cli.analyses.transient.grid import ratio_fit, stride_schedule
 from rotordrop_cli.analyses.unbalance import synchronous_response
 from rotordrop_cli.deck.assessment import Assessment
 from rotordrop_cli.deck.transient import TransientAnalysis
@@ -260,7 +261,7 @@ def _advance(
     ``ref``: the factorization speeds to start with (a resumed run), else the state's.
 
     Adaptive steps (deck ``adaptive``, top level only): the kernel steps m dt with m a power
-    of two (``run.ratio``), on the same grid (k advances by m); see :func:`_ratio_fit`."""
+    of two (``run.ratio``), on the same grid (k advances by m); see :func:`.grid.ratio_fit`."""
     opt, cnt = run.opt, run.cnt
     done = 0
     w_ref, wd_ref = ref if ref is not None else (float(st.omega[0]), float(st.omega_dot[0]))
@@ -268,12 +269,12 @@ def _advance(
     adaptive = depth == 0 and opt.adaptive is not None and not run.scheme.explicit
     while done < n_steps:
         k = min(CHUNK * max(run.ratio, 1), n_steps - done)
-        stride, k = _stride_schedule(opt, base_stride, k0 + done, k)
-        m = _ratio_fit(run.ratio, k0 + done, k, stride) if adaptive else 1
+        stride, k = stride_schedule(opt, base_stride, k0 + done, k)
+        m = ratio_fit(run.ratio, k0 + done, k, stride) if adaptive else 1
         dtk, n_k = dt * m, min(CHUNK, k // m)
         stride_k = stride // m if stride % m == 0 else 1  # m a multiple of the stride: every step
         ops, loads = _operators(run, phase, dtk, w_ref, wd_ref)
-        grow = adaptive and 2 * m <= opt.max_ratio and _ratio_fit(2 * m, 0, 2 * m, stride) == 2 * m
+        grow = adaptive and 2 * m <= opt.max_ratio and ratio_fit(2 * m, 0, 2 * m, stride) == 2 * m
         cfg = sk.Settings(
             dtk, t_base, (k0 + done) // m, stride_k, opt.newton_rtol, opt.newton_atol,
             opt.newton_max_iter, w_ref, wd_ref, opt.speed_tolerance, opt.divergence_factor,
@@ -345,32 +346,6 @@ def _advance(
             run.ckpt.after_chunk(run, st, k0 + done, w_ref, wd_ref)
     run.flush()
     return sk.DONE
-
-
-def _ratio_fit(m: int, k: int, n: int, stride: int) -> int:
-    """The largest step ratio <= m usable from grid index k for n grid steps: a power of two
-    that divides k (steps stay on the grid), is at most n (a chunk or phase never overruns)
-    and divides the output stride or is a multiple of it (rows stay on the stride grid)."""
-    while m > 1 and (k % m or m > n or (stride % m and m % max(stride, 1))):
-        m //= 2
-    return max(m, 1)
-
-
-# --- spin-downs: output thinning (deck output_stride_after) --------------------------------
-def _stride_schedule(opt: TransientAnalysis, stride: int, k: int, n: int) -> tuple[int, int]:
-    """(stride, steps) of the chunk from grid index k: ``output_stride_after`` from its
-    time on; a chunk never crosses the switch. Sub-steps (stride 0) are unchanged. With
-    event rows (``event_window`` > 0) the kernel keeps ``stride``: :meth:`_Run.flush`
-    thins (analyses/transient/event_rows.py)."""
-    thin = opt.output_stride_after
-    if thin is None or stride == 0:
-        return stride, n
-    if thin.event_window > 0:  # event rows: the kernel keeps its stride, flush() thins
-        return stride, n
-    k_switch = int(round(thin.time / opt.dt))
-    if k >= k_switch:
-        return thin.stride, n
-    return stride, min(n, k_switch - k)
 
 
 def solve_transient(
