@@ -129,6 +129,9 @@ def test_ctrl_c_during_a_transient_keeps_the_results_skips_plots_exit_130(tmp_pa
         stderr=subprocess.PIPE,
         text=True,
         env=env,
+        # Ctrl-C as from a terminal: a suite started as a background job of a
+        # non-interactive shell has SIGINT ignored, and the child would inherit that
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     timer = threading.Timer(300, proc.kill)  # a hang fails the test instead of blocking it
     timer.start()
