@@ -21,6 +21,7 @@ import rotordrop_cli as rd
 from rotordrop_cli.analyses.transient import checkpoint
 from rotordrop_cli.analyses.transient import event_rows as er
 from rotordrop_cli.results.summary import format_summary, summarize
+from tests.test_checkpoint import _datasets
 
 DECKS = Path(__file__).resolve().parent / "decks"
 DECK = DECKS / "event_rows.toml"
@@ -197,19 +198,6 @@ def test_off_switch_gives_the_stride_rule_alone(runs: dict, tmp_path: Path) -> N
     expect[-1] = True  # the stop row
     np.testing.assert_array_equal(h["time"], hf["time"][expect])
     np.testing.assert_array_equal(h["displacement"], hf["displacement"][expect])
-
-
-def _datasets(path: Path) -> dict[str, np.ndarray]:
-    out: dict[str, np.ndarray] = {}
-
-    def keep(name: str, obj: object) -> None:
-        if isinstance(obj, h5py.Dataset):
-            out[name] = np.asarray(obj[()])
-
-    with h5py.File(path, "r") as f:
-        f.visititems(keep)
-        out.update({f"@{k}": np.asarray(v) for k, v in f.attrs.items() if k != "created"})
-    return out
 
 
 def test_resumed_run_is_bit_identical(runs: dict, tmp_path: Path) -> None:
