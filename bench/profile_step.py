@@ -31,6 +31,7 @@ from threadpoolctl import threadpool_limits
 
 from rotordrop_cli.analyses.transient import driver, drop_setup, solve_transient
 from rotordrop_cli.deck.loader import load_deck
+from rotordrop_cli.deck.transient import Reduction
 from rotordrop_cli.kernels import drop_stats as dsk
 from rotordrop_cli.kernels import stepper as sk
 from rotordrop_cli.kernels.auxiliary import aux_forces
@@ -54,6 +55,7 @@ ROOT = Path(__file__).resolve().parent.parent
 NEDO = ROOT / "decks" / "nedo.toml"
 TRAIN = ROOT / "decks" / "train6.toml"
 SPINDOWN = ROOT / "decks" / "scenarios" / "nedo_spindown.toml"
+REDUCED_CUTOFF = 3000.0  # Hz: the reduced-model tasks (bench.py uses the same)
 
 
 # ---------------------------------------------------------------- compiled timing loops
@@ -283,6 +285,17 @@ def tasks(which: set[str]) -> None:
     solve_transient(model, tr.model_copy(update={"t_end": 20 * tr.dt}))  # numba loaded
     if "nedo" in which:
         profile("nedo_rundown_1s", model, tr.model_copy(update={"t_end": 1.0, "dt": 1e-5}))
+    red = {"reduction": Reduction(cutoff=REDUCED_CUTOFF)}  # README "Reduced model"
+    if "nedo_reduced" in which:
+        opt = tr.model_copy(update={"t_end": 1.0, "dt": 1e-5, **red})
+        profile("nedo_rundown_1s_reduced", model, opt)
+    if "train_reduced" in which:
+        train = load_deck(TRAIN).deck
+        tt = train.analyses.transient.model_copy(update={"t_end": 1.0, "dt": 1e-5, **red})
+        profile("train6_drop_1s_reduced", compile_model(train), tt)
+    if "refined_reduced" in which:
+        opt = tr.model_copy(update={"t_end": 0.05, "dt": 1e-5, **red})
+        profile("nedo_refined_transient_0.05s_reduced", compile_model(nedo, refine=8), opt)
     if "train" in which:
         train = load_deck(TRAIN).deck
         tt = train.analyses.transient.model_copy(update={"t_end": 1.0, "dt": 1e-5})

@@ -13,6 +13,7 @@ from rotordrop_cli.deck.units import (
     AngularAcceleration,
     AngularSpeed,
     Force,
+    Frequency,
     Inertia,
     Length,
     Time,
@@ -207,6 +208,25 @@ class AdaptiveStep(Strict):
     )
 
 
+class Reduction(Strict):
+    """Craig-Bampton reduced model of the transient (README "Reduced model"): the x and y
+    of every station a nonlinear or speed-dependent force acts on are kept, the rest of the
+    rotor is its fixed-interface modes up to ``cutoff`` plus static residual vectors."""
+
+    cutoff: Frequency = Field(
+        description="Keep the fixed-interface modes (retained stations held) up to this "
+        "frequency; the run's summary reports the error of the reduced model's natural "
+        "frequencies on the aux bearings below cutoff / 3 against the full model"
+    )
+    max_modes: Int = Field(400, ge=0, le=10000, description="At most this many modes")
+
+    @model_validator(mode="after")
+    def _check(self) -> Reduction:
+        if not self.cutoff > 0:
+            raise ValueError(f"cutoff must be > 0 (got {self.cutoff:g} Hz)")
+        return self
+
+
 class TransientAnalysis(Strict):
     """Nonlinear drop transient (paper eq. 29-45)."""
 
@@ -224,6 +244,11 @@ class TransientAnalysis(Strict):
         None,
         description="Step size control between dt and adaptive.dt_max (newmark only); "
         "default: the fixed step dt",
+    )
+    reduction: Reduction | None = Field(
+        None,
+        description="Run on a Craig-Bampton reduced model (faster; accuracy reported in "
+        "the summary); default: the full finite-element model",
     )
     checkpoint_every: Time | None = Field(
         None,

@@ -30,7 +30,7 @@ from rotordrop_cli.kernels.forcing import (
     unbalance_force,
 )
 from rotordrop_cli.kernels.jit import kernel
-from rotordrop_cli.kernels.linalg import CSR, csr_form
+from rotordrop_cli.kernels.linalg import CSR, csr_form, dense_form
 from rotordrop_cli.kernels.state import AUX_DELTA
 from rotordrop_cli.kernels.supports import Supports, forces_work
 
@@ -49,6 +49,9 @@ class EnergyOps(NamedTuple):
     pre_dofs: np.ndarray  # (n_p,)
     step_dofs: np.ndarray  # (2 n_l,)
     shock_f: np.ndarray  # (2, n) inertial force of a unit load acceleration in x, y
+    # Cs and G by columns when they are dense (a reduced model), else (0, 0)
+    Cs_t: np.ndarray
+    G_t: np.ndarray
 
 
 @kernel
@@ -77,9 +80,14 @@ def energy_step(
         dq[i] = st.q[i] - bk.q[i]
         wk.vp[i] = 0.5 * (bk.v[i] + st.v[i])
         wk.tmp[i] = 0.5 * (w0 * bk.v[i] + w1 * st.v[i] + wd0 * bk.q[i] + wd1 * st.q[i])
-    if en.Cs.indices.shape[0] > 0:
+    if en.Cs_t.shape[0] > 0:
+        acc.w_structural[0] -= dense_form(en.Cs_t, dq, xm, wk.dsol)
+    elif en.Cs.indices.shape[0] > 0:
         acc.w_structural[0] -= csr_form(en.Cs, dq, xm)
-    acc.w_drive[0] -= csr_form(en.G, dq, wk.tmp)
+    if en.G_t.shape[0] > 0:
+        acc.w_drive[0] -= dense_form(en.G_t, dq, wk.tmp, wk.dsol)
+    else:
+        acc.w_drive[0] -= csr_form(en.G, dq, wk.tmp)
     # linear bearings and linear AMBs, net of their stored elastic energy
     if en.bearings.dofs.shape[0] > 0:
         wb, eb = forces_work(en.bearings, w0, w1, bk.q, bk.v, st.q, st.v, wk.sup_k, wk.sup_c)

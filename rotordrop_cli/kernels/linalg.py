@@ -229,6 +229,89 @@ def band_matvec_add(A: BandMatrices, k: int, x: np.ndarray, out: np.ndarray) -> 
             os[i] += a[i] * xs[i]
 
 
+DENSE_FILL = 0.75  # a band of (2 w + 1) >= this x n slots: dense column products instead
+
+
+def is_dense(w: int, n: int) -> bool:
+    """A band that is (almost) the whole matrix (a reduced model): dense kernels pay."""
+    return n > 0 and 2 * w + 1 >= DENSE_FILL * n
+
+
+@kernel
+def dense3_matvec_add(
+    Dt: np.ndarray, x: np.ndarray, y: np.ndarray, z: np.ndarray, with_c: bool, out: np.ndarray
+) -> None:
+    """out += A_0 x + A_1 y (+ A_2 z) with ``Dt[k, j]`` column j of A_k: one contiguous
+    multiply-add pass per column (vectorized, the sums of each row in column order)."""
+    n = out.shape[0]
+    for j in range(n):
+        a0, a1, a2 = Dt[0, j], Dt[1, j], Dt[2, j]
+        xj, yj, zj = x[j], y[j], z[j]
+        if with_c:
+            for i in range(n):
+                out[i] += a0[i] * xj + a1[i] * yj + a2[i] * zj
+        else:
+            for i in range(n):
+                out[i] += a0[i] * xj + a1[i] * yj
+
+
+@kernel
+def dense_matvec_add(Dt: np.ndarray, k: int, x: np.ndarray, out: np.ndarray) -> None:
+    """out += A_k x (``Dt`` as in :func:`dense3_matvec_add`)."""
+    n = out.shape[0]
+    for j in range(n):
+        a, xj = Dt[k, j], x[j]
+        for i in range(n):
+            out[i] += a[i] * xj
+
+
+@kernel
+def dense_solve_ordered(
+    inv_t: np.ndarray, perm: np.ndarray, b: np.ndarray, out: np.ndarray, work: np.ndarray,
+    add: bool,
+) -> None:  # fmt: skip
+    """out (+)= A^-1 b for b in the band order, with ``inv_t[j]`` column j of (P A P^T)^-1
+    (the explicit inverse of a small dense effective matrix: one pass per column)."""
+    n = b.shape[0]
+    for i in range(n):
+        work[i] = 0.0
+    for j in range(n):
+        col, bj = inv_t[j], b[j]
+        for i in range(n):
+            work[i] += col[i] * bj
+    if add:
+        for i in range(n):
+            out[perm[i]] += work[i]
+    else:
+        for i in range(n):
+            out[perm[i]] = work[i]
+
+
+@kernel
+def dense_form(At: np.ndarray, y: np.ndarray, x: np.ndarray, work: np.ndarray) -> float:
+    """The bilinear form y' A x with ``At[j]`` column j of A (a dense small matrix): A x by
+    contiguous column passes into ``work``, then the dot product over four running sums."""
+    n = y.shape[0]
+    for i in range(n):
+        work[i] = 0.0
+    for j in range(n):
+        col, xj = At[j], x[j]
+        for i in range(n):
+            work[i] += col[i] * xj
+    s0 = s1 = s2 = s3 = 0.0
+    k = 0
+    while k + 4 <= n:
+        s0 += y[k] * work[k]
+        s1 += y[k + 1] * work[k + 1]
+        s2 += y[k + 2] * work[k + 2]
+        s3 += y[k + 3] * work[k + 3]
+        k += 4
+    while k < n:
+        s0 += y[k] * work[k]
+        k += 1
+    return (s0 + s1) + (s2 + s3)
+
+
 def bandwidth_order(A: np.ndarray) -> np.ndarray:
     """Reverse Cuthill-McKee order of the pattern of A + A^T (bandwidth-minimizing)."""
     from scipy.sparse import csr_matrix

@@ -51,6 +51,9 @@ from rotordrop_cli.kernels.linalg import (
     band_solve_ordered,
     band_solve_ordered_add,
     csr_matvec_add,
+    dense3_matvec_add,
+    dense_matvec_add,
+    dense_solve_ordered,
     small_solve,
 )
 from rotordrop_cli.kernels.state import AUX_T, AUX_VT, Output, copy_into, record_step
@@ -123,6 +126,11 @@ class Implicit(NamedTuple):
     Zi: np.ndarray  # (nz, nz) (I - h/2 A)^-1
     Zq: np.ndarray  # (nz, n)
     sup: Supports
+    # a small dense effective matrix (a reduced model, kernels.linalg.is_dense): the
+    # product's matrices by columns Dt[k, j] and (P K_eff P^T)^-1 by columns; (3, 0, 0)
+    # and (0, 0) for a banded step
+    Dt: np.ndarray
+    inv_t: np.ndarray
 
 
 class Control(NamedTuple):
@@ -269,8 +277,13 @@ def implicit_step(
         rp[i] = rhs[perm[i]]
     # one fused product c0 M q~ + (C + Omega_ref G) (c1 q~ - v~) - G (dw v_p + dwd q_p)
     # (diagonal passes in the band order), then the band solve
-    band3_matvec_add(op.MCG, px, py, pz, gyro, rp)
-    band_solve_ordered(op.band, rp, ql)
+    dense = op.inv_t.shape[0] > 0
+    if dense:
+        dense3_matvec_add(op.Dt, px, py, pz, gyro, rp)
+        dense_solve_ordered(op.inv_t, perm, rp, ql, wk.dsol, False)
+    else:
+        band3_matvec_add(op.MCG, px, py, pz, gyro, rp)
+        band_solve_ordered(op.band, rp, ql)
     # Newton-Raphson on the nonlinear DOFs and the rotating-race speeds; with
     # cfg.corrector > 0, fixed-point passes put the speed and support corrections at the
     # solved state instead of the predictor (K_eff dq = -G (dw dv + dwd dq) - dK dq - dC dv)
@@ -294,14 +307,20 @@ def implicit_step(
                     wk.s_v[k] = dv_k
                 pz[i] = dw * dv_k + dwd * dq_k
                 rp[i] = 0.0
-            band_matvec_add(op.MCG, 2, pz, rp)  # -G (dw dv + dwd dq)
+            if dense:  # -G (dw dv + dwd dq)
+                dense_matvec_add(op.Dt, 2, pz, rp)
+            else:
+                band_matvec_add(op.MCG, 2, pz, rp)
             if varying:
                 for i in range(n):
                     rhs[i] = 0.0
                 subtract_change(op.sup, w_theta, wk.s_q, wk.s_v, wk.sup_k, wk.sup_c, rhs)
                 for i in range(n):
                     rp[i] += rhs[perm[i]]
-            band_solve_ordered_add(op.band, rp, ql)
+            if dense:
+                dense_solve_ordered(op.inv_t, perm, rp, ql, wk.dsol, True)
+            else:
+                band_solve_ordered_add(op.band, rp, ql)
             if not last:
                 for i in range(n):
                     wk.qp[i] += wk.s_q[i]

@@ -22,6 +22,7 @@ from rotordrop_cli.kernels import drop_stats
 from rotordrop_cli.kernels.amb import N_AMB_OUT
 from rotordrop_cli.kernels.contact import R0, RACE_R
 from rotordrop_cli.kernels.jit import kernel
+from rotordrop_cli.kernels.linalg import CSR
 
 Shape = tuple[str | int, ...]
 
@@ -102,6 +103,7 @@ WORK_LAYOUT: tuple[tuple[str, Shape], ...] = (
     ("px", ("n",)),  # vectors in the band order (kernels.linalg.BandMatrices products)
     ("py", ("n",)),
     ("pz", ("n",)),
+    ("dsol", ("n",)),  # dense solve (a small reduced model: kernels.linalg.dense_solve_ordered)
     ("u", ("mm",)),  # Newton unknowns, residual, update
     ("g", ("mm",)),
     ("du", ("mm",)),
@@ -214,7 +216,7 @@ class Output(NamedTuple):
     v: np.ndarray  # (cap, n_st, 2) station velocities
     aux: np.ndarray  # (cap, n_aux, 8)
     amb: np.ndarray  # (cap, n_axes, 5) nonlinear AMB axes: i1, i2, i_c, F, saturated
-    station_dofs: np.ndarray  # (n_st, 2) x and y DOF of each station
+    stations: CSR  # (2 n_st, n): row 2 j + c is the x (c 0) / y (c 1) of station j
 
 
 @kernel
@@ -225,10 +227,16 @@ def store_row(st: Any, out: Output, cnt: Any, info: np.ndarray, amb_info: np.nda
         return
     out.t[k] = st.t[0]
     out.speed[k] = st.omega[0]
-    for j in range(out.station_dofs.shape[0]):
+    rec = out.stations  # a selection (full model) or rows of the reduction basis
+    for j in range(out.x.shape[1]):
         for d in range(2):
-            out.x[k, j, d] = st.q[out.station_dofs[j, d]]
-            out.v[k, j, d] = st.v[out.station_dofs[j, d]]
+            sq, sv = 0.0, 0.0
+            for p in range(rec.indptr[2 * j + d], rec.indptr[2 * j + d + 1]):
+                c = rec.indices[p]
+                sq += rec.data[p] * st.q[c]
+                sv += rec.data[p] * st.v[c]
+            out.x[k, j, d] = sq
+            out.v[k, j, d] = sv
     for b in range(info.shape[0]):
         for c in range(info.shape[1]):
             out.aux[k, b, c] = info[b, c]

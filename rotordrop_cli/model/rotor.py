@@ -144,15 +144,32 @@ class RotorModel:
         """Node index of a 1-based deck station."""
         return int(self.station_node[station - 1])
 
+    def _uniform(self, ax: float, ay: float) -> np.ndarray:
+        a = np.zeros(self.n_dof)
+        a[self.dofs.rotor_dofs(X)] = ax
+        a[self.dofs.rotor_dofs(Y)] = ay
+        for i in range(len(self.pedestals)):
+            a[self.dofs.pedestal(i, 0)] = ax
+            a[self.dofs.pedestal(i, 1)] = ay
+        return self.M @ a
+
+    def translation_force(self, direction: int) -> np.ndarray:
+        """M e: the inertial load of a unit acceleration of the whole rotor and its
+        pedestals in ``direction`` (X or Y), shape (n_dof,)."""
+        return self._uniform(1.0, 0.0) if direction == X else self._uniform(0.0, 1.0)
+
     def gravity_force(self) -> np.ndarray:
         """Consistent gravity load F_g = M a_g (paper eq. 11-12), shape (n_dof,)."""
-        a = np.zeros(self.n_dof)
-        a[self.dofs.rotor_dofs(X)] = self.gravity[0]
-        a[self.dofs.rotor_dofs(Y)] = self.gravity[1]
-        for i in range(len(self.pedestals)):
-            a[self.dofs.pedestal(i, 0)] = self.gravity[0]
-            a[self.dofs.pedestal(i, 1)] = self.gravity[1]
-        return self.M @ a
+        return self._uniform(float(self.gravity[0]), float(self.gravity[1]))
+
+    def station_recovery(self) -> np.ndarray:
+        """(2 n_stations, n_dof): row 2 j + c gives the x (c = 0) or y (c = 1)
+        displacement of station j + 1 from the DOF vector."""
+        R = np.zeros((2 * self.n_stations, self.n_dof))
+        for j, node in enumerate(self.station_node):
+            R[2 * j, self.dofs.node(int(node), X)] = 1.0
+            R[2 * j + 1, self.dofs.node(int(node), Y)] = 1.0
+        return R
 
 
 def bearing_matrices(model: RotorModel, omega: float = 0.0) -> tuple[np.ndarray, np.ndarray]:

@@ -282,6 +282,25 @@ def _transient(g: h5py.Group) -> dict[str, Any]:
         "steps_per_second": steps / wall if wall > 0 else None,
         **_energy_audit(g),
         **_event_rows(g),
+        **_reduction(g),
+    }
+
+
+def _reduction(g: h5py.Group) -> dict:
+    """The reduced model of the run and its frequency check (absent: the full model)."""
+    if "reduced_dofs" not in g or int(g["reduced_dofs"][()]) == 0:
+        return {}
+    err = float(g["reduction_error"][()])
+    return {
+        "reduced_model": {
+            "dofs": int(g["reduced_dofs"][()]),
+            "boundary_dofs": int(g["reduction_boundary"][()]),
+            "modes": int(g["reduction_modes"][()]),
+            "cutoff_hz": float(g["reduction_cutoff"][()]),
+            "checked_modes_hz": [float(x) for x in g["reduction_check_hz"][()]],
+            "max_frequency_error": err if np.isfinite(err) else None,
+            "warnings": [str(r) for r in g["reduction_warnings"].asstr()[()]],
+        }
     }
 
 
@@ -416,6 +435,16 @@ def _format_transient(tr: dict[str, Any], units: UnitSystem) -> list[str]:
     ]
     if tr["message"]:
         lines.append(f"    {tr['message']}")
+    if rm := tr.get("reduced_model"):
+        e = rm["max_frequency_error"]
+        lines.append(
+            f"    reduced model (Craig-Bampton): {rm['dofs']} DOF = {rm['boundary_dofs']} "
+            f"retained + {rm['modes']} modes to {rm['cutoff_hz']:g} Hz + residual vectors; "
+            f"{len(rm['checked_modes_hz'])} natural frequencies below cutoff / 3 within "
+            + ("(none checked)" if e is None else f"{100 * e:.2g} % of the full model")
+        )
+        for w in rm["warnings"]:
+            lines.append(f"    warning: {w}")
     if "energy_residual" in tr:
         lines.append(f"    energy balance residual {tr['energy_residual']:.2e} of the energy moved")
     if tr.get("event_windows"):

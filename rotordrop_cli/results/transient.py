@@ -134,6 +134,16 @@ class TransientResult:
     # whose window did not fit in output_stride_after.event_budget (thinned)
     event_windows: int = 0
     events_not_kept: int = 0
+    # Craig-Bampton reduced model (deck ``reduction``; zeros: the full model): its size,
+    # the full model's frequencies on the aux bearings below cutoff / 3 and the largest
+    # relative error of the reduced model's on them (analyses/transient/reduced.py)
+    reduced_dofs: int = 0
+    reduction_boundary: int = 0
+    reduction_modes: int = 0
+    reduction_cutoff: float = 0.0
+    reduction_check_hz: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    reduction_error: float = 0.0
+    reduction_warnings: tuple[str, ...] = ()
     UNITS = {
         "dt": "s",
         "t_reached": "s",
@@ -203,6 +213,12 @@ class TransientResult:
         "dt_changes": "1",
         "event_windows": "1",
         "events_not_kept": "1",
+        "reduced_dofs": "1",
+        "reduction_boundary": "1",
+        "reduction_modes": "1",
+        "reduction_cutoff": "Hz",
+        "reduction_check_hz": "Hz",
+        "reduction_error": "1",
     }
     DIMS = {
         **{
@@ -257,6 +273,8 @@ class TransientResult:
         # journal, inner race, balls, outer race, housing
         "temperature": ("temperature_time", "aux_bearing", "thermal_node"),
         "dt_warnings": ("dt_warning",),
+        "reduction_check_hz": ("reduction_mode",),
+        "reduction_warnings": ("reduction_warning",),
         "verdict_checked": ("criterion",),
         # energy audit
         "energy_terms": ("energy_term",),

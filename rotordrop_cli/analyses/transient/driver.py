@@ -23,7 +23,7 @@ import numpy as np
 
 from rotordrop_cli.analyses import AnalysisError
 from rotordrop_cli.analyses.static import static_equilibrium
-from rotordrop_cli.analyses.transient import drop_setup, outcome, setup
+from rotordrop_cli.analyses.transient import drop_setup, outcome, reduced, setup
 from rotordrop_cli.analyses.transient.checkpoint import Checkpointer
 from rotordrop_cli.analyses.transient.end_window import EndWindow
 from rotordrop_cli.analyses.transient.event_rows import EventRows
@@ -37,8 +37,10 @@ from rotordrop_cli.kernels import stepper as sk
 from rotordrop_cli.kernels.amb import N_AMB_OUT
 from rotordrop_cli.kernels.contact import N_COLUMNS
 from rotordrop_cli.kernels.forcing import load_response, prescribed_speed
+from rotordrop_cli.kernels.linalg import csr
 from rotordrop_cli.model.amb_linear import amb_linear_system
 from rotordrop_cli.model.dofs import X, Y
+from rotordrop_cli.model.reduction import ReducedModel
 from rotordrop_cli.model.rotor import RotorModel
 from rotordrop_cli.results.stream import HistoryWriter
 from rotordrop_cli.results.transient import TransientResult
@@ -122,9 +124,7 @@ class _Run:
 
 
 def _output(model: RotorModel, n_aux: int, n_axes: int, cap: int) -> sk.Output:
-    d = model.dofs
-    st_dofs = np.array([[d.node(n, X), d.node(n, Y)] for n in model.station_node], dtype=np.int64)
-    ns = len(st_dofs)
+    ns = model.n_stations
     return sk.Output(
         np.zeros(cap),
         np.zeros(cap),
@@ -132,7 +132,7 @@ def _output(model: RotorModel, n_aux: int, n_axes: int, cap: int) -> sk.Output:
         np.zeros((cap, ns, 2)),
         np.zeros((cap, n_aux, sk.N_AUX_OUT)),
         np.zeros((cap, n_axes, N_AMB_OUT)),
-        st_dofs.reshape(ns, 2),
+        csr(model.station_recovery()),
     )
 
 
@@ -201,13 +201,13 @@ def _consistent_acceleration(
         float(sk.contact_energy(run.aux[b], info[b, sk.AUX_DELTA])) for b in range(nb)
     )
     if run.history is not None and run.history.n == 0:
-        o = run.out
-        dofs = o.station_dofs
+        R = run.model.station_recovery()
+        ns = run.model.n_stations
         run.history.append(
             np.array([st.t[0]]),
             np.array([w]),
-            st.q[dofs][None],
-            st.v[dofs][None],
+            (R @ st.q).reshape(1, ns, 2),
+            (R @ st.v).reshape(1, ns, 2),
             info.copy()[None],
             wk.amb_info.copy()[None],
         )
@@ -361,6 +361,7 @@ def solve_transient(
     when None). ``checkpoint`` writes checkpoints and, holding a saved one, resumes from it
     (its history already restored into ``history``)."""
     wall = time.perf_counter()
+    full = model  # static, modal and dt checks; the time loop may run on a reduced model
     names = [a.name for a in model.ambs]
     dropped = set(names if opt.drop.ambs == "all" else opt.drop.ambs)
     preloads: dict[str, np.ndarray] = {}
@@ -371,6 +372,10 @@ def solve_transient(
         preloads = {k: np.array(v) for k, v in static.amb_preloads.items()}
     aux = np.array([setup.aux_parameters(a, opt.contact_ramp) for a in model.aux_bearings])
     aux = aux.reshape(-1, N_COLUMNS)
+    check = None
+    if opt.reduction is not None:  # Craig-Bampton: boundary DOFs keep their meaning
+        model, check = reduced.reduce_for(full, opt, aux)
+        q_static = model.reduce_state(q_static)
     d = model.dofs
     s_list = [d.node(model.node_of(a.station), c) for a in model.aux_bearings for c in (X, Y)]
     fc = setup.is_force_current(model)
@@ -406,7 +411,7 @@ def solve_transient(
     run.asmt = assessment if assessment is not None else Assessment()
     powered = set(names) - dropped
     run.drop = drop_setup.prepare(
-        model, opt, run.asmt, aux, speed, powered, t_drop, n_total * opt.dt
+        full, opt, run.asmt, aux, speed, powered, t_drop, n_total * opt.dt
     )
     if opt.adaptive is not None:
         if not len(aux):
@@ -433,7 +438,7 @@ def solve_transient(
     status, message = sk.DONE, ""
     z_prev, owner_prev = np.zeros(0), np.zeros(0, dtype=int)
     if opt.initial == "steady":
-        z_prev, owner_prev = _steady_start(model, st, w0)
+        z_prev, owner_prev = _steady_start(model, full, st, w0)
     e_start: float | None = None
     k_grid = 0
     saved = checkpoint.saved if checkpoint is not None else None
@@ -518,16 +523,22 @@ def solve_transient(
     energy = outcome.energy_audit(run, st, e_start)
     if run.end_window is not None:
         run.end_window.finish(run.drop.stats, float(st.t[0]), float(st.omega[0]))
-    return outcome.summarize(run, st, label, message, time.perf_counter() - wall, energy)
+    return outcome.summarize(run, st, label, message, time.perf_counter() - wall, energy, check)
 
 
-def _steady_start(model: RotorModel, st: Any, w0: float) -> tuple[np.ndarray, np.ndarray]:
-    """Add the synchronous unbalance response at w0 (all AMBs powered) to the state at t = 0.
+def _steady_start(
+    model: RotorModel, full: RotorModel, st: Any, w0: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Add the synchronous unbalance response at w0 (all AMBs powered, full model) to the
+    state at t = 0 (reduced coordinates when ``model`` is reduced).
 
     q = q_static + Re(Q), q' = Re(j w0 Q); returns the controller states Re(Z) and
     their owners (AMB index) to carry into the first phase.
     """
-    Q, Z = synchronous_response(model, w0)
-    st.q[:] += Q.real
-    st.v[:] = (1j * w0 * Q).real
-    return Z.real.copy(), amb_linear_system(model, w0).state_amb.copy()
+    Q, Z = synchronous_response(full, w0)
+    q, v = Q.real, (1j * w0 * Q).real
+    if isinstance(model, ReducedModel):
+        q, v = model.reduce_state(q), model.reduce_state(v)
+    st.q[:] += q
+    st.v[:] = v
+    return Z.real.copy(), amb_linear_system(full, w0).state_amb.copy()

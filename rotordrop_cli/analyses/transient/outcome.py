@@ -61,9 +61,16 @@ def _envelope_fields(run: Any) -> dict[str, np.ndarray]:
 
 
 def summarize(
-    run: Any, st: Any, status: str, message: str, wall: float, energy: dict[str, float]
+    run: Any,
+    st: Any,
+    status: str,
+    message: str,
+    wall: float,
+    energy: dict[str, float],
+    check: Any = None,
 ) -> TransientResult:
-    """The run's headline figures, energy audit, envelope and drop assessment."""
+    """The run's headline figures, energy audit, envelope and drop assessment; ``check``:
+    the reduced model's :class:`~.reduced.ReductionCheck` (None: the full model)."""
     model, opt, acc = run.model, run.opt, run.acc
     clearance = np.array([a.clearance for a in model.aux_bearings])
     race_max = acc.race_max.copy()
@@ -118,7 +125,25 @@ def summarize(
         event_windows=0 if run.events is None else len(run.events.windows),
         events_not_kept=0 if run.events is None else run.events.not_kept,
         **assessed,
+        **_reduction_fields(run, check),
     )
+
+
+def _reduction_fields(run: Any, check: Any) -> dict[str, Any]:
+    """Size and frequency check of a reduced model (README "Reduced model")."""
+    if check is None:
+        return {}
+    m = run.model
+    warn = check.warning(m.cutoff)
+    return {
+        "reduced_dofs": int(m.n_dof),
+        "reduction_boundary": int(m.n_boundary),
+        "reduction_modes": int(m.n_modes),
+        "reduction_cutoff": float(m.cutoff),
+        "reduction_check_hz": np.asarray(check.full_hz, dtype=float),
+        "reduction_error": float(check.max_error),
+        "reduction_warnings": () if warn is None else (warn,),
+    }
 
 
 def _step_fields(run: Any, st: Any) -> dict[str, Any]:

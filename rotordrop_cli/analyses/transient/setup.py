@@ -36,6 +36,7 @@ from rotordrop_cli.kernels.linalg import (
     bandwidth_order,
     csr,
     half_bandwidth,
+    is_dense,
 )
 from rotordrop_cli.kernels.newmark import Control, Implicit
 from rotordrop_cli.kernels.rk4 import RK4_LIMIT, Explicit
@@ -291,12 +292,6 @@ def load_vectors(
         node = model.node_of(b.station)
         unb.append([b.amount, b.angle, b.time, 0.0])
         unb_dofs += [d.node(node, X), d.node(node, Y)]
-    ex, ey = np.zeros(model.n_dof), np.zeros(model.n_dof)
-    ex[d.rotor_dofs(X)] = 1.0
-    ey[d.rotor_dofs(Y)] = 1.0
-    for i in range(len(model.pedestals)):
-        ex[d.pedestal(i, 0)] = 1.0
-        ey[d.pedestal(i, 1)] = 1.0
     steps, step_dofs = [], []
     for ld in opt.loads:
         node = model.node_of(ld.station)
@@ -312,7 +307,7 @@ def load_vectors(
         pre=np.array(pre, dtype=float),
         pre_dofs=np.array(pre_dofs, dtype=int),
         decay=np.array([t_drop, opt.drop.decay_time]),
-        shock_dirs=np.vstack([model.M @ ex, model.M @ ey]),
+        shock_dirs=np.vstack([model.translation_force(X), model.translation_force(Y)]),
         shock=shock,
         step_dofs=np.array(step_dofs, dtype=int),
         steps=np.array(steps, dtype=float).reshape(-1, 4),
@@ -384,9 +379,10 @@ def energy_operators(
     B[ls.pinned] = 0.0
     shock = loads.shock_dirs.copy()
     shock[:, ls.pinned] = 0.0
+    Cs, G = _decouple(model.C, ls.pinned, 0.0), _decouple(ls.G, ls.pinned, 0.0)
     return EnergyOps(
-        Cs=csr(_decouple(model.C, ls.pinned, 0.0)),
-        G=csr(_decouple(ls.G, ls.pinned, 0.0)),
+        Cs=csr(Cs),
+        G=csr(G),
         B=csr(B),
         bearings=bear,
         ambk=amb,
@@ -396,7 +392,17 @@ def energy_operators(
         pre_dofs=loads.pre_dofs.astype(np.int64),
         step_dofs=loads.step_dofs.astype(np.int64),
         shock_f=np.ascontiguousarray(shock),
+        Cs_t=_columns_if_dense(Cs),
+        G_t=_columns_if_dense(G),
     )
+
+
+def _columns_if_dense(A: np.ndarray) -> np.ndarray:
+    """A by columns (rows of A^T) when more than half its entries are not zero (a reduced
+    model: kernels.linalg.dense_form), else (0, 0) (the sparse form)."""
+    if A.size and np.count_nonzero(A) > 0.5 * A.size:
+        return np.ascontiguousarray(A.T)
+    return np.zeros((0, 0))
 
 
 _ORDERS: dict[tuple[int, int], tuple[np.ndarray, int]] = {}  # by pattern: phases reuse them
@@ -459,6 +465,14 @@ def implicit_operators(
     B = amb.B.copy()
     B[ls.pinned] = 0.0
     used = np.flatnonzero((np.abs(C) + np.abs(bd.M) + np.abs(bd.G)).sum(axis=1) > 0)
+    Dt, inv_t = np.zeros((3, 0, 0)), np.zeros((0, 0))
+    if is_dense(bd.w, n):  # a reduced model: dense products and the explicit inverse
+        Dt = np.stack([_dense_of(A).T for A in (c0 * bd.M, C, -bd.G)])
+        Kp = _dense_of(Keff)
+        inv = np.linalg.inv(Kp)
+        if not np.allclose(Kp @ (inv @ np.ones(n)), 1.0, rtol=0.0, atol=1e-8):
+            raise AnalysisError("analyses.transient: singular effective matrix; reduce dt")
+        inv_t = np.ascontiguousarray(inv.T)
     return Implicit(
         band=band,
         MCG=band_stack(np.stack([c0 * bd.M, C, -bd.G]), used),
@@ -471,7 +485,20 @@ def implicit_operators(
         Zi=np.ascontiguousarray(Zi),
         Zq=np.ascontiguousarray(Zq),
         sup=sup,
+        Dt=np.ascontiguousarray(Dt),
+        inv_t=inv_t,
     )
+
+
+def _dense_of(d: np.ndarray) -> np.ndarray:
+    """The square matrix of a diagonal storage d[w + o, i] = A[i, i + o]."""
+    w = (d.shape[0] - 1) // 2
+    n = d.shape[1]
+    A = np.zeros((n, n))
+    for o in range(-w, w + 1):
+        lo, hi = max(0, -o), min(n, n - o)
+        A[np.arange(lo, hi), np.arange(lo, hi) + o] = d[w + o, lo:hi]
+    return A
 
 
 def force_loads(loads: LoadVectors, pinned: np.ndarray, n: int) -> Loads:
