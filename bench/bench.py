@@ -28,6 +28,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import tomli_w
 from threadpoolctl import threadpool_limits
 
@@ -38,6 +39,7 @@ from rotordrop_cli.analyses.transient import solve_transient
 from rotordrop_cli.analyses.unbalance import solve_unbalance_response
 from rotordrop_cli.deck.loader import load_deck
 from rotordrop_cli.deck.schema import CriticalSpeedMap
+from rotordrop_cli.deck.transient import Reduction
 from rotordrop_cli.model.rotor import RotorModel, compile_model
 
 HERE = Path(__file__).resolve().parent
@@ -114,18 +116,29 @@ class _LoopTimer:
 
 
 def transient_task(
-    task: str, model: RotorModel, opt: Any, repeat: int, note: str
+    task: str, model: RotorModel, opt: Any, repeat: int, note: str, full: Any = None
 ) -> dict[str, Any]:
+    """Times of one transient; ``full``: the full-model result a reduced run is compared
+    with (largest relative difference of the peak forces and of the maximum radii)."""
     cpu, wall, r = timed(lambda: solve_transient(model, opt), repeat, warm=False)
     if r.status != "ok":
         note += f" (status {r.status})"
+    extra: dict[str, Any] = {}
+    if full is not None:
+        extra = {
+            "reduced_dofs": r.reduced_dofs,
+            "reduction_error": _sig(r.reduction_error),
+            "peak_vs_full": _sig(float(np.max(np.abs(r.peak_force / full.peak_force - 1)))),
+            "max_radius_vs_full": _sig(float(np.max(np.abs(r.max_radius / full.max_radius - 1)))),
+        }
+    _LAST[task] = r
     with _LoopTimer() as lt:  # one more run: the time loop's share of the CPU
         c0 = time.process_time()
         solve_transient(model, opt)
         total = time.process_time() - c0
     return record(
         task, model.n_dof, cpu, wall, steps=r.steps, us_per_step=1e6 * cpu / r.steps,
-        loop_us_per_step=1e6 * lt.cpu / r.steps, setup_s=total - lt.cpu, note=note,
+        loop_us_per_step=1e6 * lt.cpu / r.steps, setup_s=total - lt.cpu, note=note, **extra,
     )  # fmt: skip
 
 
@@ -161,8 +174,40 @@ def transients(repeat: int) -> list[dict[str, Any]]:
             f"NEDO --refine {REFINE_800}, 0.05 s at dt 1e-5 s",
         )
     )
+    out += reduced_transients(repeat, nedo, train, fine)
     out.append(spindown_task(repeat))
     return out
+
+
+_LAST: dict[str, Any] = {}  # the last result of each transient task (reduced-model comparison)
+#: Craig-Bampton cut-off per reduced task [Hz] (README "Reduced model")
+REDUCED_CUTOFF = {"nedo": 6000.0, "train": 2000.0}
+
+
+def reduced_transients(repeat: int, nedo: Any, train: Any, fine: RotorModel) -> list[dict]:
+    """The three transients above on Craig-Bampton reduced models, compared with them."""
+    red = {k: {"reduction": Reduction(cutoff=c)} for k, c in REDUCED_CUTOFF.items()}
+    tr = nedo.analyses.transient
+    opt = tr.model_copy(update={"t_end": 1.0, "dt": 1e-5, **red["nedo"]})
+    tt = train.analyses.transient.model_copy(update={"t_end": 1.0, "dt": 1e-5, **red["train"]})
+    of = tr.model_copy(update={"t_end": 0.05, "dt": 1e-5, **red["nedo"]})
+    return [
+        transient_task(
+            "nedo_rundown_1s_reduced", compile_model(nedo), opt, repeat,
+            f"the NEDO run-down on a reduced model (modes to {REDUCED_CUTOFF['nedo']:g} Hz)",
+            _LAST["nedo_rundown_1s"],
+        ),
+        transient_task(
+            "train6_drop_1s_reduced", compile_model(train), tt, repeat,
+            f"the train drop on a reduced model (modes to {REDUCED_CUTOFF['train']:g} Hz)",
+            _LAST["train6_drop_1s"],
+        ),
+        transient_task(
+            "nedo_refined_transient_0.05s_reduced", fine, of, max(1, repeat // 2),
+            f"NEDO --refine {REFINE_800} on a reduced model (modes to "
+            f"{REDUCED_CUTOFF['nedo']:g} Hz)", _LAST["nedo_refined_transient_0.05s"],
+        ),
+    ]  # fmt: skip
 
 
 def spindown_task(repeat: int) -> dict[str, Any]:

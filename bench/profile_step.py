@@ -37,7 +37,12 @@ from rotordrop_cli.kernels import stepper as sk
 from rotordrop_cli.kernels.auxiliary import aux_forces
 from rotordrop_cli.kernels.energy import energy_step
 from rotordrop_cli.kernels.forcing import load_response
-from rotordrop_cli.kernels.linalg import band3_matvec_add, band_solve_ordered
+from rotordrop_cli.kernels.linalg import (
+    band3_matvec_add,
+    band_solve_ordered,
+    dense3_matvec_add,
+    dense_solve_ordered,
+)
 from rotordrop_cli.kernels.newmark import implicit_chunk, implicit_step
 from rotordrop_cli.kernels.state import (
     AUX_FX,
@@ -55,7 +60,6 @@ ROOT = Path(__file__).resolve().parent.parent
 NEDO = ROOT / "decks" / "nedo.toml"
 TRAIN = ROOT / "decks" / "train6.toml"
 SPINDOWN = ROOT / "decks" / "scenarios" / "nedo_spindown.toml"
-REDUCED_CUTOFF = 3000.0  # Hz: the reduced-model tasks (bench.py uses the same)
 
 
 # ---------------------------------------------------------------- compiled timing loops
@@ -118,6 +122,18 @@ def _loop_band(band, rhs, x, work, n):  # noqa: ANN001, ANN202
         for i in range(rhs.shape[0]):
             work[i] = rhs[i]
         band_solve_ordered(band, work, x)
+
+
+@njit
+def _loop_dense_fused(Dt, x, y, z, out, n):  # noqa: ANN001, ANN202
+    for _ in range(n):
+        dense3_matvec_add(Dt, x, y, z, True, out)
+
+
+@njit
+def _loop_dense_solve(inv_t, perm, rhs, x, work, n):  # noqa: ANN001, ANN202
+    for _ in range(n):
+        dense_solve_ordered(inv_t, perm, rhs, x, work, False)
 
 
 @njit
@@ -221,6 +237,7 @@ def profile(name: str, model: Any, opt: Any, hist: Any = None, asmt: Any = None)
     # contact forces per step: one per Newton iterate (all passes) and one at the new state
     per_step = r.newton_iterations / max(r.steps, 1) + 1.0 if len(s) else 0.0
     res: dict[str, float] = {}
+    dense = op.inv_t.shape[0] > 0
     rows = [
         ("chunk (steps + audit + record)", lambda k: _loop_chunk(
             _clone(st), _clone(bk), wk, op, ctl, ld, sp, aux.copy(), ambs, s, sch, cfg, k, out,
@@ -240,9 +257,13 @@ def profile(name: str, model: Any, opt: Any, hist: Any = None, asmt: Any = None)
         ("  step: load_response", lambda k: _loop_loads(
             ld, float(st.t[0]), float(st.omega[0]), 0.0, float(st.phi[0]), wk.rhs.copy(), k)),
         ("  step: fused M/C/G product", lambda k: _loop_fused(
-            op.MCG, st.q, st.v, st.a, wk.rhs.copy(), k)),
+            op.MCG, st.q, st.v, st.a, wk.rhs.copy(), k)) if not dense else
+        ("  step: dense M/C/G product", lambda k: _loop_dense_fused(
+            op.Dt, st.q, st.v, st.a, wk.rhs.copy(), k)),
         ("  step: band_solve", lambda k: _loop_band(
-            op.band, wk.rhs.copy(), wk.ql.copy(), wk.band.copy(), k)),
+            op.band, wk.rhs.copy(), wk.ql.copy(), wk.band.copy(), k)) if not dense else
+        ("  step: dense solve (inverse)", lambda k: _loop_dense_solve(
+            op.inv_t, op.band.perm, wk.rhs.copy(), wk.ql.copy(), wk.band.copy(), k)),
         ("  step: Newton-DOF update (HsT)", lambda k: _loop_dense(
             op.HsT, st.f, wk.tmp.copy(), k)),
         (f"  step: aux_forces (x{per_step:.2f} per step)", lambda k: _loop_aux(
@@ -285,13 +306,16 @@ def tasks(which: set[str]) -> None:
     solve_transient(model, tr.model_copy(update={"t_end": 20 * tr.dt}))  # numba loaded
     if "nedo" in which:
         profile("nedo_rundown_1s", model, tr.model_copy(update={"t_end": 1.0, "dt": 1e-5}))
-    red = {"reduction": Reduction(cutoff=REDUCED_CUTOFF)}  # README "Reduced model"
+    from bench import REDUCED_CUTOFF  # the cut-offs of make bench's reduced tasks
+
+    red = {"reduction": Reduction(cutoff=REDUCED_CUTOFF["nedo"])}  # README "Reduced model"
     if "nedo_reduced" in which:
         opt = tr.model_copy(update={"t_end": 1.0, "dt": 1e-5, **red})
         profile("nedo_rundown_1s_reduced", model, opt)
     if "train_reduced" in which:
         train = load_deck(TRAIN).deck
-        tt = train.analyses.transient.model_copy(update={"t_end": 1.0, "dt": 1e-5, **red})
+        cut = {"reduction": Reduction(cutoff=REDUCED_CUTOFF["train"])}
+        tt = train.analyses.transient.model_copy(update={"t_end": 1.0, "dt": 1e-5, **cut})
         profile("train6_drop_1s_reduced", compile_model(train), tt)
     if "refined_reduced" in which:
         opt = tr.model_copy(update={"t_end": 0.05, "dt": 1e-5, **red})

@@ -125,7 +125,8 @@ def test_gyroscopic_whirl_frequencies_at_30000_rpm(nedo) -> None:  # noqa: ANN00
 
 def test_drop_matches_the_full_model(nedo) -> None:  # noqa: ANN001
     """The NEDO drop, first 20 ms (first impact 5.2 ms, rebound): the same first contact
-    step, the peak force within 0.5 % at 3 kHz and closer at 6 kHz, the energy balance closed."""
+    step, the peak force within 1 % at 3 kHz (16 DOF) and 0.1 % at 6 kHz (20 DOF), the
+    energy balance closed."""
     model, opt = nedo
     base = opt.model_copy(update={"t_end": 0.02, "dt": 1e-5})
     full = solve_transient(model, base)
@@ -135,11 +136,31 @@ def test_drop_matches_the_full_model(nedo) -> None:  # noqa: ANN001
     assert np.array_equal(full.first_contact, r3.first_contact)
     e3 = np.abs(r3.peak_force / full.peak_force - 1).max()
     e6 = np.abs(r6.peak_force / full.peak_force - 1).max()
-    assert e3 < 5e-3 and e6 < e3  # measured 1.8e-3 and 2.6e-4 (30 ms)
-    assert np.allclose(r3.max_radius, full.max_radius, rtol=2e-3)
-    assert abs(r3.energy_residual) < 1e-8
-    assert r3.reduced_dofs == 22 and full.reduced_dofs == 0
-    assert 0 < r3.reduction_error < 1e-3 and not r3.reduction_warnings
+    assert e3 < 1e-2 and e6 < 1e-3 and e6 < e3  # measured 4.3e-3 and 1e-5
+    assert np.allclose(r6.max_radius, full.max_radius, rtol=1e-3)
+    assert abs(r3.energy_residual) < 1e-8 and abs(r6.energy_residual) < 1e-8
+    assert (r3.reduced_dofs, r6.reduced_dofs, full.reduced_dofs) == (16, 20, 0)
+    assert 0 < r6.reduction_error < 1e-3 and not r6.reduction_warnings
+
+
+def test_stations_of_amb_never_powered_are_not_retained(nedo) -> None:  # noqa: ANN001
+    """Dropped at t = 0 (the NEDO deck), the AMBs never act: 2 aux bearings + the imbalance
+    station are retained; dropped later, the AMB actuator and sensor stations too."""
+    model, opt = nedo
+    aux = _aux(model, opt)
+    at0, _ = reduced.reduce_for(
+        model, opt.model_copy(update={"reduction": Reduction(cutoff=3e3)}), aux
+    )
+    later = opt.model_copy(
+        update={
+            "reduction": Reduction(cutoff=3e3),
+            "drop": opt.drop.model_copy(update={"time": 1e-3}),
+        }
+    )
+    powered, _ = reduced.reduce_for(model, later, aux)
+    assert at0.n_boundary == 6 and powered.n_boundary > at0.n_boundary
+    r = solve_transient(model, later.model_copy(update={"t_end": 3e-3}))
+    assert r.status == "ok" and r.reduced_dofs == powered.n_dof
 
 
 def test_reduced_rundown_follows_the_speed_dependent_bearings() -> None:

@@ -106,11 +106,16 @@ class ReducedModel(RotorModel):
         return self.T @ r
 
 
-def boundary_nodes(model: RotorModel, stations: list[int]) -> list[int]:
-    """Nodes whose x and y are retained: aux bearings, AMB actuators and sensors, linear
-    bearings, imbalances and the given deck ``stations`` (blade loss, load steps)."""
+def boundary_nodes(
+    model: RotorModel, stations: list[int], idle_ambs: frozenset[str] = frozenset()
+) -> list[int]:
+    """Nodes whose x and y are retained: aux bearings, AMB actuators and sensors (but those
+    of ``idle_ambs``, never powered in the run), linear bearings, imbalances and the given
+    deck ``stations`` (blade loss, load steps)."""
     nodes = {model.node_of(a.station) for a in model.aux_bearings}
     for a in model.ambs:
+        if a.name in idle_ambs:
+            continue
         nodes.add(model.node_of(a.station))
         if a.sensor_station is not None:
             nodes.add(model.node_of(a.sensor_station))
@@ -129,6 +134,40 @@ def _boundary_dofs(model: RotorModel, nodes: list[int], rotations: bool) -> np.n
     return np.array([i for i in b if i not in pinned], dtype=np.int64)
 
 
+DENSE_EIGEN = 300  # DOFs up to which the modes come from the dense solver
+
+
+def lowest_modes(
+    K: np.ndarray, M: np.ndarray, f_max: float, vectors: bool = True
+) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenpairs (w^2, mass-normalised shapes) of K x = w^2 M x with w <= 2 pi f_max,
+    ascending: the dense symmetric solver for small matrices, sparse shift-invert Lanczos
+    (ARPACK about a small negative shift, more vectors until one is above f_max) above
+    :data:`DENSE_EIGEN` DOFs."""
+    top = (2.0 * np.pi * f_max) ** 2
+    n = K.shape[0]
+    if n <= DENSE_EIGEN:
+        if vectors:
+            return sla.eigh(K, M, subset_by_value=(-np.inf, top))
+        return sla.eigh(K, M, eigvals_only=True, subset_by_value=(-np.inf, top)), np.zeros(0)
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+
+    Ks, Ms = sp.csc_matrix(K), sp.csc_matrix(M)
+    k = min(16, n - 2)
+    while True:
+        lam, phi = spla.eigsh(Ks, k, Ms, sigma=-1.0, which="LM", tol=1e-14)
+        order = np.argsort(lam)
+        lam, phi = lam[order], phi[:, order]
+        if lam[-1] > top or k >= n - 2:
+            keep = lam <= top
+            # ARPACK's shapes are M-orthonormal up to its tolerance: normalise exactly
+            phi = phi[:, keep]
+            phi = phi / np.sqrt(np.einsum("ij,ij->j", phi, M @ phi))
+            return lam[keep], phi
+        k = min(2 * k, n - 2)
+
+
 def _interior_factor(K: np.ndarray, i: np.ndarray) -> tuple | None:
     Kii = K[np.ix_(i, i)]
     try:
@@ -141,14 +180,18 @@ def _interior_factor(K: np.ndarray, i: np.ndarray) -> tuple | None:
 
 
 def craig_bampton(
-    model: RotorModel, stations: list[int], cutoff: float, max_modes: int = 400
+    model: RotorModel,
+    stations: list[int],
+    cutoff: float,
+    max_modes: int = 400,
+    idle_ambs: frozenset[str] = frozenset(),
 ) -> ReducedModel:
     """Reduce ``model`` keeping the boundary of :func:`boundary_nodes` and the
     fixed-interface modes below ``cutoff`` Hz (at most ``max_modes``). When x and y alone
     leave a rotor body free to tilt (one retained node on it), the rotations of the retained
     nodes are kept too."""
     n = model.n_dof
-    nodes = boundary_nodes(model, stations)
+    nodes = boundary_nodes(model, stations, idle_ambs)
     pinned = np.asarray(model.pinned, dtype=np.int64)
     for rotations in (False, True):
         b = _boundary_dofs(model, nodes, rotations)
@@ -165,7 +208,7 @@ def craig_bampton(
     Mii, Kii = model.M[np.ix_(i, i)], model.K[np.ix_(i, i)]
     psi = -sla.cho_solve(fac, Kib) if len(i) else np.zeros((0, len(b)))
     if len(i):
-        lam, phi = sla.eigh(Kii, Mii)
+        lam, phi = lowest_modes(Kii, Mii, cutoff)
         f = np.sqrt(np.clip(lam, 0.0, None)) / (2.0 * np.pi)
         keep = np.flatnonzero(f <= cutoff)[:max_modes]
         phi, f = phi[:, keep], f[keep]

@@ -379,7 +379,7 @@ def solve_transient(
     d = model.dofs
     s_list = [d.node(model.node_of(a.station), c) for a in model.aux_bearings for c in (X, Y)]
     fc = setup.is_force_current(model)
-    n_z_lin = setup.linear_system(model, [not f for f in fc], 0.0).amb.n_z - 4 * sum(fc)
+    n_z_lin = setup.linear_system(full, [not f for f in fc], 0.0).amb.n_z - 4 * sum(fc)
     ambs = setup.nonlinear_amb_axes(model, opt, preloads, s_list, n_z_lin)
     if opt.method == "rk4" and any(fc):
         raise AnalysisError(

@@ -274,8 +274,9 @@ def load_vectors(
     d = model.dofs
     base = model.gravity_force()
     pre, pre_dofs = [], []
+    gone = t_drop <= 0.0 and opt.drop.decay_time == 0.0  # dropped preloads never act
     for a in model.ambs:
-        if a.name not in preloads:
+        if a.name not in preloads or (gone and a.name in dropped):
             continue
         node = model.node_of(a.station)
         dofs = [d.node(node, X), d.node(node, Y)]
