@@ -23,9 +23,9 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 from rotordrop_cli.kernels.contact import KIND, NLAY, OX, OY, PIECEWISE, R0, RACE_R, RS0
+from rotordrop_cli.kernels.jit import kernel
 from rotordrop_cli.kernels.thermal import advance
 
 TWO_PI = 2.0 * math.pi
@@ -109,7 +109,7 @@ class DropStats(NamedTuple):
     sample_theta: np.ndarray  # (n_samples, nb, 5) K
 
 
-@njit(cache=True)
+@kernel
 def _wrap(d: float) -> float:
     if d > math.pi:
         return d - TWO_PI
@@ -118,7 +118,7 @@ def _wrap(d: float) -> float:
     return d
 
 
-@njit(cache=True)
+@kernel
 def update(
     ds: DropStats,
     t: float,

@@ -56,7 +56,15 @@ from rotordrop_cli.kernels.linalg import (
     dense_solve_ordered,
     small_solve,
 )
-from rotordrop_cli.kernels.state import AUX_T, AUX_VT, Output, copy_into, record_step
+from rotordrop_cli.kernels.state import (
+    AUX_FX,
+    AUX_FY,
+    AUX_T,
+    AUX_VT,
+    Output,
+    copy_into,
+    record_step,
+)
 from rotordrop_cli.kernels.step_control import CALM, contact_changed, local_error
 from rotordrop_cli.kernels.supports import Supports, subtract_change
 
@@ -510,14 +518,24 @@ def implicit_step(
         _dense_add(ctl.A, st.z, 1.0, st.zd)
         _dense_add(ctl.Eq, st.q, 1.0, st.zd)
         _dense_add(ctl.Ev, st.v, 1.0, st.zd)
-    # forces at the new state (outputs, friction torque, energy, next predictor)
+    # forces at the new state (outputs, friction torque, energy, next predictor). Newmark:
+    # the contact forces of the converged Newton iterate, within the Newton tolerance of
+    # the state (q_s = u - g, |g| <= atol + rtol |u|; the same spin and race speeds), are
+    # kept; Wilson re-evaluates them at t + dt
     if m > 0:
         u, vs, fs = wk.u, wk.vs, wk.fs
         for i in range(m):
             u[i] = st.q[s_dofs[i]]
             vs[i] = st.v[s_dofs[i]]
             fs[i] = 0.0
-        aux_forces(aux, u, vs, w1, st.race_w, fs, wk.jq, wk.jv, wk.jr, wk.dtf, wk.info, wk.jac24)
+        if theta == 1.0:
+            for b in range(nb):
+                fs[2 * b] = wk.info[b, AUX_FX]
+                fs[2 * b + 1] = wk.info[b, AUX_FY]
+        else:
+            aux_forces(
+                aux, u, vs, w1, st.race_w, fs, wk.jq, wk.jv, wk.jr, wk.dtf, wk.info, wk.jac24
+            )
         for i in range(m):
             st.f_aux[i] = fs[i]
         for ax in range(na):

@@ -20,7 +20,8 @@ from typing import NamedTuple
 
 import numpy as np
 import scipy.linalg as sla
-from numba import njit
+
+from rotordrop_cli.kernels.jit import kernel
 
 JOURNAL, INNER_RACE, BALLS, OUTER_RACE, HOUSING = range(5)
 N_NODES = 5
@@ -83,7 +84,7 @@ def step_operators(net: Network, h: float) -> tuple[np.ndarray, ...]:
     )
 
 
-@njit(cache=True)
+@kernel
 def advance(
     theta: np.ndarray,
     scratch: np.ndarray,

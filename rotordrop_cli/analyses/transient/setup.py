@@ -29,6 +29,8 @@ from rotordrop_cli.kernels import contact as ck
 from rotordrop_cli.kernels.energy import EnergyOps
 from rotordrop_cli.kernels.forcing import COASTDOWN, CONSTANT, LINEAR, TABLE, Loads, SpeedParams
 from rotordrop_cli.kernels.linalg import (
+    Band,
+    BandMatrices,
     band_factor_diagonals,
     band_matrices,
     band_stack,
@@ -131,6 +133,12 @@ class LinearSystem:
         inv = np.empty_like(perm)
         inv[perm] = np.arange(len(perm))
         return Banded(perm, w, d[0], d[1], d[2], d[3], inv[np.asarray(self.pinned, dtype=int)])
+
+    @cached_property
+    def dense_banded(self) -> tuple[np.ndarray, ...]:
+        """M, C, K, G as dense matrices in the band order (a small dense model)."""
+        bd = self.banded
+        return tuple(_dense_of(d) for d in (bd.M, bd.C, bd.K, bd.G))
 
     @property
     def control(self) -> Control:
@@ -445,6 +453,8 @@ def implicit_operators(
     reverse Cuthill-McKee order (the model's DOF numbering is untouched)."""
     c0, c1 = 1.0 / (beta * h * h), gamma / (beta * h)
     bd = ls.banded
+    if is_dense(bd.w, ls.M.shape[0]):
+        return _dense_implicit(ls, s_dofs, h, c0, c1, omega, omega_dot, sup)
     amb = ls.amb
     nz = amb.n_z
     n = ls.M.shape[0]
@@ -466,14 +476,6 @@ def implicit_operators(
     B = amb.B.copy()
     B[ls.pinned] = 0.0
     used = np.flatnonzero((np.abs(C) + np.abs(bd.M) + np.abs(bd.G)).sum(axis=1) > 0)
-    Dt, inv_t = np.zeros((3, 0, 0)), np.zeros((0, 0))
-    if is_dense(bd.w, n):  # a reduced model: dense products and the explicit inverse
-        Dt = np.stack([_dense_of(A).T for A in (c0 * bd.M, C, -bd.G)])
-        Kp = _dense_of(Keff)
-        inv = np.linalg.inv(Kp)
-        if not np.allclose(Kp @ (inv @ np.ones(n)), 1.0, rtol=0.0, atol=1e-8):
-            raise AnalysisError("analyses.transient: singular effective matrix; reduce dt")
-        inv_t = np.ascontiguousarray(inv.T)
     return Implicit(
         band=band,
         MCG=band_stack(np.stack([c0 * bd.M, C, -bd.G]), used),
@@ -486,8 +488,60 @@ def implicit_operators(
         Zi=np.ascontiguousarray(Zi),
         Zq=np.ascontiguousarray(Zq),
         sup=sup,
-        Dt=np.ascontiguousarray(Dt),
-        inv_t=inv_t,
+        Dt=np.zeros((3, 0, 0)),
+        inv_t=np.zeros((0, 0)),
+    )
+
+
+def _dense_implicit(
+    ls: LinearSystem,
+    s_dofs: np.ndarray,
+    h: float,
+    c0: float,
+    c1: float,
+    omega: float,
+    omega_dot: float,
+    sup: Supports,
+) -> Implicit:
+    """:func:`implicit_operators` of a small dense model (a reduced one): the explicit
+    inverse of K_eff and the product's matrices by columns, in the band order (the
+    banded factors are not built: ``band`` only carries the order)."""
+    bd, amb = ls.banded, ls.amb
+    n, nz = ls.M.shape[0], amb.n_z
+    M, C0, K, G = ls.dense_banded
+    C = C0 + omega * G
+    Kp = (K + omega_dot * G) + c1 * C + c0 * M
+    if nz:
+        Zi = np.linalg.inv(np.eye(nz) - 0.5 * h * amb.A)
+        Zq = Zi @ (0.5 * h * (amb.Eq + c1 * amb.Ev))
+        Kp += _decouple(amb.B @ Zq, ls.pinned, 0.0)[np.ix_(bd.perm, bd.perm)]
+    else:
+        Zi, Zq = np.zeros((0, 0)), np.zeros((0, n))
+    Kp[bd.pinned, bd.pinned] = 1.0
+    try:
+        inv = np.linalg.inv(Kp)
+    except np.linalg.LinAlgError:
+        inv = np.full((n, n), np.nan)
+    one = Kp @ (inv @ np.ones(n))
+    if not np.all(np.abs(one - 1.0) <= 1e-8):
+        raise AnalysisError("analyses.transient: singular effective matrix; reduce dt")
+    ip = np.empty_like(bd.perm)
+    ip[bd.perm] = np.arange(n)
+    H = np.ascontiguousarray(inv[np.ix_(ip, ip[np.asarray(s_dofs, dtype=np.int64)])].T)
+    B = amb.B.copy()
+    B[ls.pinned] = 0.0
+    i = np.arange(n, dtype=np.int64)
+    return Implicit(
+        band=Band(np.zeros((n, 1)), bd.perm, np.ones(n), i, i + 1),  # the order only
+        MCG=BandMatrices(np.zeros((3, 1, n)), np.zeros(0, np.int64), np.zeros((3, 0), np.int64)),
+        B=csr(B),
+        HsT=H,
+        Hss=np.ascontiguousarray(H[:, s_dofs].T),
+        Zi=np.ascontiguousarray(Zi),
+        Zq=np.ascontiguousarray(Zq),
+        sup=sup,
+        Dt=np.ascontiguousarray(np.stack([(c0 * M).T, C.T, -G.T])),
+        inv_t=np.ascontiguousarray(inv.T),
     )
 
 
@@ -495,10 +549,11 @@ def _dense_of(d: np.ndarray) -> np.ndarray:
     """The square matrix of a diagonal storage d[w + o, i] = A[i, i + o]."""
     w = (d.shape[0] - 1) // 2
     n = d.shape[1]
+    i = np.broadcast_to(np.arange(n), d.shape)
+    j = i + np.arange(-w, w + 1)[:, None]
+    ok = (j >= 0) & (j < n)
     A = np.zeros((n, n))
-    for o in range(-w, w + 1):
-        lo, hi = max(0, -o), min(n, n - o)
-        A[np.arange(lo, hi), np.arange(lo, hi) + o] = d[w + o, lo:hi]
+    A[i[ok], j[ok]] = d[ok]
     return A
 
 
