@@ -179,25 +179,32 @@ def test_50k_drop_overloads_the_bearings_with_the_energy_audit_closed(tmp_path: 
 
 
 @pytest.mark.slow
-def test_transposed_newton_block_created_the_energy_of_the_50k_runs(
+def test_transposed_newton_block_is_caught_by_the_state_check(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """The finding: with the Newton block at the contact DOFs transposed (Hss = H[:, s],
-    the engine before this fix; K_eff is unsymmetric through Omega G) the same 0.2 s create
-    energy through the contacts in the rolling backward whirl after the impacts (0.1-0.4
-    of the energy moved; the earlier 50k runs' Newton failure at 0.64 s and their unclosed
-    audits)."""
-    from rotordrop_cli.analyses.transient import setup
+    """The finding of 2026-12-18: with the Newton block at the contact DOFs transposed
+    (Hss = H[:, s], the engine before that fix; K_eff is unsymmetric through Omega G) the
+    converged forces were those of a slightly wrong journal position; the 50k runs created
+    energy through the contacts (0.1-0.4 of the energy moved, re-evaluating the forces at
+    the state) and failed Newton at 0.64 s. The engine now keeps the converged iterate's
+    forces and checks that the state is the Newton solution (|q_s - u| <= 4 x tolerance,
+    kernels/newmark.py GAP_FACTOR): the transposed block fails that check at nearly every
+    impact step, which is halved (measured 13 633 halvings in the first 50 ms against none
+    with the right block), and no energy is created."""
+    from rotordrop_cli.analyses.transient import operators
 
-    built = setup.implicit_operators
+    first = '[analyses.transient]\nt_end = "0.05 s"\n'
+    _, _, ok, _ = _run(SCEN / "nedo_spindown_50k.toml", tmp_path, first)
+    built = operators.implicit_operators
 
     def transposed(*args, **kwargs):  # noqa: ANN002, ANN003, ANN202
         op = built(*args, **kwargs)
         return op._replace(Hss=np.ascontiguousarray(op.Hss.T))
 
-    monkeypatch.setattr(setup, "implicit_operators", transposed)
-    _, _, r, _ = _run(SCEN / "nedo_spindown_50k.toml", tmp_path, FIRST_50K)
-    assert r.energy_residual > 0.05
+    monkeypatch.setattr(operators, "implicit_operators", transposed)
+    _, _, bad, _ = _run(SCEN / "nedo_spindown_50k.toml", tmp_path, first)
+    assert ok.halvings < 100 and bad.halvings > 1000
+    assert abs(ok.energy_residual) < 1e-8 and abs(bad.energy_residual) < 1e-8
 
 
 @pytest.mark.long

@@ -304,7 +304,7 @@ def test_newton_block_is_the_inverse_of_the_unsymmetric_effective_matrix() -> No
     speed, where Omega G makes K_eff unsymmetric: the x-y cross terms at a bearing then
     change sign under transposition (with the transpose the 50000 rpm spin-down created
     energy through its contacts, README 'Spin-down')."""
-    from rotordrop_cli.analyses.transient import setup
+    from rotordrop_cli.analyses.transient import operators, setup
     from rotordrop_cli.model.dofs import X
 
     deck = flexible_deck()
@@ -315,7 +315,7 @@ def test_newton_block_is_the_inverse_of_the_unsymmetric_effective_matrix() -> No
     sup = setup.support_tables(model, active, w)[0]
     s = np.array([model.dofs.node(model.node_of(a.station), c) for a in model.aux_bearings
                   for c in (X, Y)])  # fmt: skip
-    op = setup.implicit_operators(ls, s, h, 0.25, 0.5, w, 0.0, sup)
+    op = operators.implicit_operators(ls, s, h, 0.25, 0.5, w, 0.0, sup)
     keff = ls.K + 2.0 / h * (ls.C + w * ls.G) + 4.0 / h**2 * ls.M
     ref = np.linalg.inv(keff)[np.ix_(s, s)]
     asym = np.abs(ref - ref.T).max()

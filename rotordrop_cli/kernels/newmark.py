@@ -68,6 +68,10 @@ from rotordrop_cli.kernels.state import (
 from rotordrop_cli.kernels.step_control import CALM, contact_changed, local_error
 from rotordrop_cli.kernels.supports import Supports, subtract_change
 
+# the state's contact-DOF displacements may differ from the converged Newton iterate by
+# its residual (<= atol + rtol |u|) and round-off; more is a Newton that did not solve the
+# step's equations (the kernel's self-check: the step is rolled back as failed)
+GAP_FACTOR = 4.0
 # status codes (step and chunk)
 DONE, REFACTOR, NEWTON_FAILED, DIVERGED, NEED_SUBSTEPS, STOPPED = 0, 1, 2, 3, 4, 5
 # adaptive step: the trial step was rolled back (error too large / a contact closed or
@@ -524,6 +528,14 @@ def implicit_step(
     # kept; Wilson re-evaluates them at t + dt
     if m > 0:
         u, vs, fs = wk.u, wk.vs, wk.fs
+        if theta == 1.0:  # the state is the Newton solution: q_s = u - g (a self-check)
+            unorm = 0.0
+            for i in range(m):
+                unorm = max(unorm, abs(u[i]))
+            gap = GAP_FACTOR * (cfg.atol + cfg.rtol * unorm)
+            for i in range(m):
+                if not abs(st.q[s_dofs[i]] - u[i]) <= gap:
+                    return NEWTON_FAILED
         for i in range(m):
             u[i] = st.q[s_dofs[i]]
             vs[i] = st.v[s_dofs[i]]

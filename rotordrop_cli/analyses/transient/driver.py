@@ -23,7 +23,14 @@ import numpy as np
 
 from rotordrop_cli.analyses import AnalysisError
 from rotordrop_cli.analyses.static import static_equilibrium
-from rotordrop_cli.analyses.transient import drop_setup, outcome, reduced, setup
+from rotordrop_cli.analyses.transient import (
+    amb_axes,
+    drop_setup,
+    operators,
+    outcome,
+    reduced,
+    setup,
+)
 from rotordrop_cli.analyses.transient.checkpoint import Checkpointer
 from rotordrop_cli.analyses.transient.end_window import EndWindow
 from rotordrop_cli.analyses.transient.event_rows import EventRows
@@ -75,7 +82,7 @@ class _Run:
     acc: Any
     cnt: Any
     history: HistoryWriter | None
-    ambs: setup.NonlinearAMBs
+    ambs: amb_axes.NonlinearAMBs
     scheme: sk.Scheme
     axes: object = None  # AMBAxes of the current phase (controller-state indices move)
     bk: Any = None  # state backup of the kernels (rollback)
@@ -230,13 +237,15 @@ def _operators(run: _Run, phase: _Phase, dt: float, w_ref: float, wd_ref: float)
         ls = setup.linear_system(run.model, phase.active, w_ref)
         sup = setup.support_tables(run.model, phase.active, w_ref)[0]
     if run.scheme.explicit:
-        ex, loads = setup.explicit_operators(ls, run.s_dofs, run.loads, sup, w_ref)
-        run.rk4_substeps = max(run.rk4_substeps, setup.rk4_substeps(ex, dt))
+        ex, loads = operators.explicit_operators(ls, run.s_dofs, run.loads, sup, w_ref)
+        run.rk4_substeps = max(run.rk4_substeps, operators.rk4_substeps(ex, dt))
         ops: tuple = (ex, loads)
     else:
         h = run.scheme.theta * dt
         sch = run.scheme
-        op = setup.implicit_operators(ls, run.s_dofs, h, sch.beta, sch.gamma, w_ref, wd_ref, sup)
+        op = operators.implicit_operators(
+            ls, run.s_dofs, h, sch.beta, sch.gamma, w_ref, wd_ref, sup
+        )
         ops = (op, phase.loads)
     run.factorizations += 1
     run.cache[key] = ops
@@ -380,7 +389,7 @@ def solve_transient(
     s_list = [d.node(model.node_of(a.station), c) for a in model.aux_bearings for c in (X, Y)]
     fc = setup.is_force_current(model)
     n_z_lin = setup.linear_system(full, [not f for f in fc], 0.0).amb.n_z - 4 * sum(fc)
-    ambs = setup.nonlinear_amb_axes(model, opt, preloads, s_list, n_z_lin)
+    ambs = amb_axes.nonlinear_amb_axes(model, opt, preloads, s_list, n_z_lin)
     if opt.method == "rk4" and any(fc):
         raise AnalysisError(
             "analyses.transient.method: force-current AMBs need the implicit "

@@ -14,7 +14,6 @@ from functools import cached_property
 
 import numpy as np
 
-from rotordrop_cli.analyses import AnalysisError
 from rotordrop_cli.deck.aux_bearing import PiecewiseContact
 from rotordrop_cli.deck.schema import AMBForceCurrent, AuxBearing
 from rotordrop_cli.deck.transient import (
@@ -29,19 +28,12 @@ from rotordrop_cli.kernels import contact as ck
 from rotordrop_cli.kernels.energy import EnergyOps
 from rotordrop_cli.kernels.forcing import COASTDOWN, CONSTANT, LINEAR, TABLE, Loads, SpeedParams
 from rotordrop_cli.kernels.linalg import (
-    Band,
-    BandMatrices,
-    band_factor_diagonals,
     band_matrices,
-    band_stack,
-    band_unit_solves,
     bandwidth_order,
     csr,
     half_bandwidth,
-    is_dense,
 )
-from rotordrop_cli.kernels.newmark import Control, Implicit
-from rotordrop_cli.kernels.rk4 import RK4_LIMIT, Explicit
+from rotordrop_cli.kernels.newmark import Control
 from rotordrop_cli.kernels.supports import Supports, coefficients_at
 from rotordrop_cli.model.amb_linear import AMBLinearSystem, amb_linear_system
 from rotordrop_cli.model.dofs import X, Y
@@ -438,113 +430,6 @@ def band_order(ls: LinearSystem) -> tuple[np.ndarray, int]:
     return _ORDERS[key]
 
 
-def implicit_operators(
-    ls: LinearSystem,
-    s_dofs: np.ndarray,
-    h: float,
-    beta: float,
-    gamma: float,
-    omega: float,
-    omega_dot: float,
-    sup: Supports,
-) -> Implicit:
-    """Factor the effective matrix of a step h at speed omega (eq. 36 / 41 generalized);
-    ``ls`` and ``sup`` hold the support coefficients at that speed. Banded LU after a
-    reverse Cuthill-McKee order (the model's DOF numbering is untouched)."""
-    c0, c1 = 1.0 / (beta * h * h), gamma / (beta * h)
-    bd = ls.banded
-    if is_dense(bd.w, ls.M.shape[0]):
-        return _dense_implicit(ls, s_dofs, h, c0, c1, omega, omega_dot, sup)
-    amb = ls.amb
-    nz = amb.n_z
-    n = ls.M.shape[0]
-    C = bd.C + omega * bd.G  # diagonals: the same sums as the full matrices, entry by entry
-    Keff = (bd.K + omega_dot * bd.G) + c1 * C + c0 * bd.M
-    if nz:
-        Zi = np.linalg.inv(np.eye(nz) - 0.5 * h * amb.A)
-        Zq = Zi @ (0.5 * h * (amb.Eq + c1 * amb.Ev))
-        Keff = Keff + band_matrices([_decouple(amb.B @ Zq, ls.pinned, 0.0)], bd.perm, bd.w).d[0]
-    else:
-        Zi, Zq = np.zeros((0, 0)), np.zeros((0, n))
-    Keff[bd.w, bd.pinned] = 1.0
-    try:
-        band = band_factor_diagonals(Keff, bd.perm)
-    except ArithmeticError as e:
-        raise AnalysisError(f"analyses.transient: {e}; reduce dt") from None
-    H = np.empty((len(s_dofs), n))
-    band_unit_solves(band, np.asarray(s_dofs, dtype=np.int64), H, np.empty(n))
-    B = amb.B.copy()
-    B[ls.pinned] = 0.0
-    used = np.flatnonzero((np.abs(C) + np.abs(bd.M) + np.abs(bd.G)).sum(axis=1) > 0)
-    return Implicit(
-        band=band,
-        MCG=band_stack(np.stack([c0 * bd.M, C, -bd.G]), used),
-        B=csr(B),
-        HsT=H,
-        # Hss[i, j] = K_eff^-1[s_i, s_j] = H[j, s_i]: the transpose of H[:, s], which
-        # differs once the gyroscopic Omega G makes K_eff unsymmetric (Newton solved the
-        # cross terms with the wrong sign and the state q = q_lin + H f left it)
-        Hss=np.ascontiguousarray(H[:, s_dofs].T),
-        Zi=np.ascontiguousarray(Zi),
-        Zq=np.ascontiguousarray(Zq),
-        sup=sup,
-        Dt=np.zeros((3, 0, 0)),
-        inv_t=np.zeros((0, 0)),
-    )
-
-
-def _dense_implicit(
-    ls: LinearSystem,
-    s_dofs: np.ndarray,
-    h: float,
-    c0: float,
-    c1: float,
-    omega: float,
-    omega_dot: float,
-    sup: Supports,
-) -> Implicit:
-    """:func:`implicit_operators` of a small dense model (a reduced one): the explicit
-    inverse of K_eff and the product's matrices by columns, in the band order (the
-    banded factors are not built: ``band`` only carries the order)."""
-    bd, amb = ls.banded, ls.amb
-    n, nz = ls.M.shape[0], amb.n_z
-    M, C0, K, G = ls.dense_banded
-    C = C0 + omega * G
-    Kp = (K + omega_dot * G) + c1 * C + c0 * M
-    if nz:
-        Zi = np.linalg.inv(np.eye(nz) - 0.5 * h * amb.A)
-        Zq = Zi @ (0.5 * h * (amb.Eq + c1 * amb.Ev))
-        Kp += _decouple(amb.B @ Zq, ls.pinned, 0.0)[np.ix_(bd.perm, bd.perm)]
-    else:
-        Zi, Zq = np.zeros((0, 0)), np.zeros((0, n))
-    Kp[bd.pinned, bd.pinned] = 1.0
-    try:
-        inv = np.linalg.inv(Kp)
-    except np.linalg.LinAlgError:
-        inv = np.full((n, n), np.nan)
-    one = Kp @ (inv @ np.ones(n))
-    if not np.all(np.abs(one - 1.0) <= 1e-8):
-        raise AnalysisError("analyses.transient: singular effective matrix; reduce dt")
-    ip = np.empty_like(bd.perm)
-    ip[bd.perm] = np.arange(n)
-    H = np.ascontiguousarray(inv[np.ix_(ip, ip[np.asarray(s_dofs, dtype=np.int64)])].T)
-    B = amb.B.copy()
-    B[ls.pinned] = 0.0
-    i = np.arange(n, dtype=np.int64)
-    return Implicit(
-        band=Band(np.zeros((n, 1)), bd.perm, np.ones(n), i, i + 1),  # the order only
-        MCG=BandMatrices(np.zeros((3, 1, n)), np.zeros(0, np.int64), np.zeros((3, 0), np.int64)),
-        B=csr(B),
-        HsT=H,
-        Hss=np.ascontiguousarray(H[:, s_dofs].T),
-        Zi=np.ascontiguousarray(Zi),
-        Zq=np.ascontiguousarray(Zq),
-        sup=sup,
-        Dt=np.ascontiguousarray(np.stack([(c0 * M).T, C.T, -G.T])),
-        inv_t=np.ascontiguousarray(inv.T),
-    )
-
-
 def _dense_of(d: np.ndarray) -> np.ndarray:
     """The square matrix of a diagonal storage d[w + o, i] = A[i, i + o]."""
     w = (d.shape[0] - 1) // 2
@@ -560,126 +445,3 @@ def _dense_of(d: np.ndarray) -> np.ndarray:
 def force_loads(loads: LoadVectors, pinned: np.ndarray, n: int) -> Loads:
     """Loads of the implicit path, in force form (unit response rows)."""
     return loads.responses(np.eye(n), pinned)
-
-
-def explicit_operators(
-    ls: LinearSystem, s_dofs: np.ndarray, loads: LoadVectors, sup: Supports, omega: float
-) -> tuple[Explicit, Loads]:
-    """M^-1 K, M^-1 C, M^-1 G, contact and support rows of M^-1, and the spectral radius
-    of the linear first-order system (the RK4 sub-step size without contact)."""
-    M = _decouple(ls.M, ls.pinned, 1.0)
-    inv = np.linalg.inv(M)
-    inv[ls.pinned, :] = 0.0
-    K = _decouple(ls.K, ls.pinned, 0.0)
-    C = _decouple(ls.C, ls.pinned, 0.0)
-    G = _decouple(ls.G, ls.pinned, 0.0)
-    n = M.shape[0]
-    Cw = ls.C + abs(omega) * ls.G
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-inv @ K, -inv @ _decouple(Cw, ls.pinned, 0.0)]])
-    lam = float(np.abs(np.linalg.eigvals(A)).max()) if n else 0.0
-    ex = Explicit(
-        MK=inv @ K,
-        MC=inv @ C,
-        MG=inv @ G,
-        MsT=np.ascontiguousarray(inv[:, s_dofs].T),
-        MBT=np.ascontiguousarray((inv @ ls.amb.B).T),
-        MsupT=np.ascontiguousarray(inv[:, sup.dofs].T),
-        minv_s=np.ascontiguousarray(np.diag(inv)[s_dofs]),
-        lam_lin=lam,
-        sup=sup,
-    )
-    return ex, loads.responses(inv, ls.pinned)
-
-
-def rk4_substeps(ex: Explicit, dt: float) -> int:
-    """Sub-steps per dt keeping RK4 inside its stability limit (|lambda| h < 2.5) without
-    contact; the kernel asks for more when a contact's current tangent needs them."""
-    return max(1, int(np.ceil(ex.lam_lin * dt / RK4_LIMIT)))
-
-
-@dataclass(frozen=True)
-class NonlinearAMBs:
-    """Axes of the force-current AMBs, with what the summary reports about them."""
-
-    axes: ak.AMBAxes
-    names: tuple[str, ...]  # "AMB 1 x", ...
-    capacity: np.ndarray  # (n_axes,) N
-    bias_p: np.ndarray  # (n_axes,) A
-    bias_n: np.ndarray
-    ks: np.ndarray  # linearized negative stiffness at the operating point, N/m
-    ki: np.ndarray  # linearized current gain, N/A
-
-
-def nonlinear_amb_axes(
-    model: RotorModel,
-    opt: TransientAnalysis,
-    preloads: dict[str, np.ndarray],
-    s_dofs: list[int],
-    n_z_linear: int,
-) -> NonlinearAMBs:
-    """Parameter table and power events of every force-current AMB axis.
-
-    Appends the actuator and sensor DOFs to ``s_dofs`` (the Newton unknowns).
-    Per-side bias currents carry the static load R of the axis (from the static
-    analysis, AMBs holding the rotor centred) at the nominal bias i_b:
-    i_bp^2 - i_bn^2 = R g^2 / F_c and i_bp^2 + i_bn^2 = 2 i_b^2 (total bias kept).
-    """
-    d = model.dofs
-    rows, names, cap, bp, bn, ks, ki, events = [], [], [], [], [], [], [], []
-    dropped = {a.name for a in model.ambs} if opt.drop.ambs == "all" else set(opt.drop.ambs)
-
-    def index(dof: int) -> int:
-        if dof not in s_dofs:
-            s_dofs.append(dof)
-        return s_dofs.index(dof)
-
-    axis_of: dict[tuple[str, str], int] = {}
-    for a in model.ambs:
-        ctl = a.controller
-        if not isinstance(ctl, AMBForceCurrent):
-            continue
-        node_b = model.node_of(a.station)
-        node_s = model.node_of(a.sensor_station if a.sensor_station is not None else a.station)
-        ib = ctl.nominal_bias
-        for k, (axis, label) in enumerate(((X, "x"), (Y, "y"))):
-            r = float(preloads.get(a.name, np.zeros(2))[k])
-            half = r * ctl.gap**2 / (2.0 * ctl.Fc)
-            if ib**2 - abs(half) <= 0.0 or ib**2 + abs(half) > ctl.i_limit**2:
-                raise AnalysisError(
-                    f"AMB '{a.name}' axis {label}: bias current {ib:g} A cannot carry the static "
-                    f"load {r:.1f} N within [0, i_limit]; raise bias_current or Fc"
-                )
-            i_p, i_n = np.sqrt(ib**2 + half), np.sqrt(ib**2 - half)
-            row = np.zeros(ak.N_AMB_COLUMNS)
-            row[ak.ACT] = index(d.node(node_b, axis))
-            row[ak.SENS] = index(d.node(node_s, axis))
-            row[ak.Z2] = n_z_linear + 2 * len(rows) + 1
-            row[ak.FC], row[ak.GAP], row[ak.IBP], row[ak.IBN] = ctl.Fc, ctl.gap, i_p, i_n
-            row[ak.ILIM], row[ak.TAU] = ctl.i_limit, ctl.coil_time_constant
-            row[ak.SLEW] = ctl.slew_rate or 0.0
-            axis_of[(a.name, label)] = len(rows)
-            rows.append(row)
-            names.append(f"{a.name} {label}")
-            cap.append(ctl.capacity)
-            bp.append(i_p)
-            bn.append(i_n)
-            ks.append(2.0 * ctl.Fc * (i_p**2 + i_n**2) / ctl.gap**3)
-            ki.append(2.0 * ctl.Fc * (i_p + i_n) / ctl.gap**2)
-            if a.name in dropped:
-                events.append((opt.drop.time, axis_of[(a.name, label)], 0.0))
-    for ev in opt.amb_events:
-        for label in ("x", "y") if ev.axis == "both" else (ev.axis,):
-            events.append(
-                (ev.time, axis_of[(ev.amb, label)], 1.0 if ev.action == "power_on" else 0.0)
-            )
-    events.sort(key=lambda e: e[0])
-    table = np.array(rows, dtype=float).reshape(-1, ak.N_AMB_COLUMNS)
-    return NonlinearAMBs(
-        axes=ak.AMBAxes(table, np.array(events, dtype=float).reshape(-1, 3)),
-        names=tuple(names),
-        capacity=np.array(cap),
-        bias_p=np.array(bp),
-        bias_n=np.array(bn),
-        ks=np.array(ks),
-        ki=np.array(ki),
-    )
