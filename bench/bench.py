@@ -1,6 +1,7 @@
 """Benchmark: every figure of the README's Benchmarks section, as JSON, compared with the last.
 
-Run with ``make bench`` (``python bench/bench.py [--repeat N] [--no-sweep] [--out FILE]``).
+Run with ``make bench`` (``python bench/bench.py [--repeat N] [--no-sweep] [--out FILE]``;
+``--only startup`` runs one section).
 Each task gives CPU seconds (``time.process_time``, BLAS single-threaded as in
 runs), wall seconds, steps and microseconds per step for transients, the DOF
 count and the 1-minute machine load when it ran; the numba cache load is a task
@@ -50,6 +51,16 @@ REFINE_800 = 8  # NEDO refined: 804 DOF
 SLOWER = 1.25  # a ratio above this is flagged
 #: tasks renamed since an older JSON (old name -> new name), still compared
 RENAMED = {"nedo_refined_stability": "nedo_refined_campbell"}
+#: ``--only`` keys -> the start of the section titles they select
+ONLY = {
+    "numba": "numba cache load",
+    "transients": "transients",
+    "spindown": "spin-down to rest",
+    "refined": "NEDO refined",
+    "startup": "start-up",
+    "decks": "per deck",
+    "sweep": "sweep throughput",
+}
 
 
 def _load() -> float:
@@ -473,9 +484,17 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--no-decks", action="store_true", help="skip the per-deck analyses")
     ap.add_argument("--no-long", action="store_true", help="skip the whole 30000 rpm spin-down")
     ap.add_argument("--out", type=Path, default=None, help="JSON file to write")
+    ap.add_argument(
+        "--only",
+        choices=ONLY,
+        default=None,
+        help="run one section (written to bench/only-<section>-*.json unless --out; "
+        "compared with the last full results-*.json)",
+    )
     args = ap.parse_args(argv)
     stamp = datetime.now().strftime("%Y-%m-%d-%H%M%S")
-    path = args.out or HERE / f"results-{stamp}.json"
+    default = f"only-{args.only}-{stamp}.json" if args.only else f"results-{stamp}.json"
+    path = args.out or HERE / default
     records: list[dict[str, Any]] = []
     sections: list[tuple[str, Callable[[], list[dict[str, Any]]]]] = [
         ("numba cache load", lambda: [numba_cache_load()]),
@@ -495,6 +514,11 @@ def main(argv: list[str] | None = None) -> None:
         sections.append(("per deck", lambda: [r for d in decks for r in per_deck(d, args.repeat)]))
     if not args.no_sweep:
         sections.append(("sweep throughput", lambda: sweep(max(1, args.repeat - 1))))
+    if args.only:
+        title = ONLY[args.only]
+        sections = [s for s in sections if s[0].startswith(title)]
+        if not sections:
+            ap.error(f"--only {args.only}: that section is switched off by another option")
     t0 = time.perf_counter()
     with threadpool_limits(limits=1):
         for title, fn in sections:

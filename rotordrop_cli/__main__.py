@@ -1,5 +1,7 @@
 """``python -m rotordrop_cli``: the ``rotordrop`` command line."""
 
-from rotordrop_cli.cli import app
+import sys
 
-app(prog_name="rotordrop")
+from rotordrop_cli.entry import main
+
+sys.exit(main(prog_name="rotordrop"))

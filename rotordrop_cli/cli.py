@@ -313,20 +313,13 @@ def validate(deck: Annotated[Path, typer.Argument(help="Deck file (.toml, .yaml)
 
     Example: rotordrop validate decks/nedo.toml
     """
-    try:
-        loaded = load_deck(deck)
-    except DeckError as exc:
-        raise _fail(str(exc)) from None
-    d = loaded.deck
-    from rotordrop_cli.deck.size import size_problem
+    from rotordrop_cli.entry import DeckTooLarge, validation_line
 
-    if (why := size_problem(d)) is not None:
-        raise _fail(f"{deck}: shafts: {why}")
-    _say(
-        out,
-        f"{deck}: ok ({d.meta.title}: {d.n_stations} stations, {len(d.bearings)} bearings, "
-        f"{len(d.ambs)} AMBs, {len(d.aux_bearings)} auxiliary bearings)",
-    )
+    try:
+        line = validation_line(deck)
+    except (DeckError, DeckTooLarge) as exc:
+        raise _fail(str(exc)) from None
+    _say(out, line)
 
 
 @app.command()

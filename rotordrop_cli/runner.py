@@ -10,7 +10,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from threadpoolctl import threadpool_limits
 
@@ -19,10 +19,11 @@ from rotordrop_cli.deck.loader import LoadedDeck
 from rotordrop_cli.deck.size import size_problem
 from rotordrop_cli.model.rotor import RotorModel, compile_model
 from rotordrop_cli.results.hdf5 import open_results, write_model, write_result
-from rotordrop_cli.results.history import TransientHistory, read_history
 from rotordrop_cli.results.sink import check as check_written
-from rotordrop_cli.results.stream import HistoryWriter
 from rotordrop_cli.version import code_version
+
+if TYPE_CHECKING:  # the history modules are imported by transient runs only (start-up)
+    from rotordrop_cli.results.history import TransientHistory
 
 #: analyses in run order (deck key under [analyses])
 ORDER = ("static", "critical_speed_map", "stability", "unbalance_response", "transient")
@@ -48,6 +49,8 @@ class RunOutput:
 
     @cached_property
     def history(self) -> TransientHistory | None:
+        from rotordrop_cli.results.history import read_history
+
         return read_history(self.path) if "transient" in self.results else None
 
 
@@ -153,6 +156,8 @@ def run(
     }
 
     def transient(f: Any) -> Any:
+        from rotordrop_cli.results.stream import HistoryWriter
+
         opt = deck.analyses.transient
         n_axes = 2 * sum(a.controller.model == "force_current" for a in model.ambs)
         hist = HistoryWriter(

@@ -1,8 +1,6 @@
 """Deck section ``[[ambs]]``: active magnetic bearings as equivalent stiffness (eq. 6), PID with
 low-pass (eq. 7-8) or the nonlinear force-current model (eq. 9-10)."""
 
-from __future__ import annotations
-
 import math
 from typing import Annotated, Literal
 
@@ -31,7 +29,7 @@ class AxisPID(Strict):
     fc: Frequency = Field(description="Low-pass cut-off frequency")
 
     @model_validator(mode="after")
-    def _check(self) -> AxisPID:
+    def _check(self) -> "AxisPID":
         if self.fc <= 0:
             raise ValueError(f"low-pass cut-off fc must be > 0 (got {self.fc:g} Hz)")
         return self
@@ -48,7 +46,7 @@ class AMBStiffness(Strict):
     cyy: DampingTable = 0.0
 
     @model_validator(mode="after")
-    def _check(self) -> AMBStiffness:
+    def _check(self) -> "AMBStiffness":
         n = None if self.speeds is None else len(self.speeds)
         for key in ("kxx", "kyy", "cxx", "cyy"):
             v = getattr(self, key)
@@ -80,7 +78,7 @@ class AMBPID(Strict):
     y: AxisPID | None = Field(None, description="y-axis controller (default: same as x)")
 
     @model_validator(mode="after")
-    def _check(self) -> AMBPID:
+    def _check(self) -> "AMBPID":
         if self.ks < 0:
             raise ValueError(
                 f"ks is the magnitude of the negative stiffness and must be >= 0 (got {self.ks:g})"
@@ -131,7 +129,7 @@ class AMBForceCurrent(Strict):
     y: AxisPID | None = None
 
     @model_validator(mode="after")
-    def _check(self) -> AMBForceCurrent:
+    def _check(self) -> "AMBForceCurrent":
         if self.coil is not None:
             if self.Fc is not None:
                 raise ValueError("give Fc or coil, not both")

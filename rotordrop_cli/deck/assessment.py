@@ -7,8 +7,6 @@ checked against its static load rating C0 (``[[aux_bearings]].ratings`` or
 "inconclusive" naming what is missing.
 """
 
-from __future__ import annotations
-
 from typing import Literal
 
 from pydantic import Field, model_validator
@@ -71,7 +69,7 @@ class ThermalNetwork(Strict):
     expansion_inner_race: float = Field(11.5e-6, ge=0.0, description="Expansion coefficient, 1/K")
 
     @model_validator(mode="after")
-    def _check(self) -> ThermalNetwork:
+    def _check(self) -> "ThermalNetwork":
         for k in (
             "capacity_journal",
             "capacity_inner_race",
@@ -93,6 +91,12 @@ class ThermalNetwork(Strict):
         return self
 
 
+def _calm_motion() -> list[MotionClass]:
+    """Default allowed motion classes (a module function, not a lambda: the deck's core
+    schema is pickled by :mod:`rotordrop_cli.deck.schema_cache`)."""
+    return ["no contact", "resting", "rolling/settled"]
+
+
 class Assessment(Strict):
     """Criteria and settings of the drop assessment (defaults never pass by themselves)."""
 
@@ -104,7 +108,7 @@ class Assessment(Strict):
         None, gt=1.0, description="Max peak force / static load where a bearing has no C0 rating"
     )
     allowed_motion: list[MotionClass] = Field(
-        default_factory=lambda: ["no contact", "resting", "rolling/settled"],
+        default_factory=_calm_motion,
         description="Motion classes accepted at the end of the run",
     )
     max_settle_time: Time | None = Field(
@@ -137,7 +141,7 @@ class Assessment(Strict):
     thermal: ThermalNetwork | None = None
 
     @model_validator(mode="after")
-    def _check(self) -> Assessment:
+    def _check(self) -> "Assessment":
         lo, hi = self.force_band
         if not 0.0 <= lo < 1.0 < hi:
             raise ValueError(f"force_band must be [lo, hi] with 0 <= lo < 1 < hi (got {lo}, {hi})")

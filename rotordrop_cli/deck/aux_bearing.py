@@ -1,8 +1,6 @@
 """Deck section ``[[aux_bearings]]``: auxiliary (backup) bearings, their contact laws
 (eq. 13-28), inner race, rolling-element stiffness and ratings."""
 
-from __future__ import annotations
-
 from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
@@ -56,7 +54,7 @@ class PiecewiseContact(Strict):
     layers: list[Layer] = Field(min_length=1, max_length=5)
 
     @model_validator(mode="after")
-    def _check(self) -> PiecewiseContact:
+    def _check(self) -> "PiecewiseContact":
         for j, layer in enumerate(self.layers):
             if layer.k <= 0:
                 raise ValueError(f"layers[{j}].k must be positive")
@@ -94,7 +92,7 @@ class InnerRace(Strict):
     drag_viscous: Real = Field(0.0, ge=0, description="Viscous drag c in N m s/rad")
 
     @model_validator(mode="after")
-    def _check(self) -> InnerRace:
+    def _check(self) -> "InnerRace":
         if self.inertia <= 0:
             raise ValueError("race inertia must be > 0 (omit 'race' for a fixed race)")
         if self.drag_torque < 0:
@@ -142,7 +140,7 @@ class AuxBearing(Strict):
     ratings: BearingRatings | None = None
 
     @model_validator(mode="after")
-    def _check(self) -> AuxBearing:
+    def _check(self) -> "AuxBearing":
         if self.clearance <= 0:
             raise ValueError(f"clearance must be > 0 (got {self.clearance:g} m)")
         if self.contact_radius <= 0:
@@ -161,7 +159,7 @@ class AuxBearing(Strict):
                 )
         return self
 
-    def _fill_mu(self) -> None:
+    def _fill_mu(self) -> "None":
         """Layers without mu take the bearing's mu; neither is an error (no silent 0)."""
         c = self.contact
         parts = (

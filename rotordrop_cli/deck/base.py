@@ -4,6 +4,15 @@ Every float of a deck is finite: the base config refuses NaN and infinity in
 every float field, and :data:`Real` also refuses booleans and strings. Integers
 and booleans are strict: ``station = true`` or ``rigid = 1`` are errors, not 1
 and True. Quantities with units are in :mod:`rotordrop_cli.deck.units`.
+
+Start-up (README "Performance"): the models are built on first use
+(``defer_build``), from the schema kept by :mod:`rotordrop_cli.deck.schema_cache`
+when it is current. The section modules do without ``from __future__ import
+annotations`` (pydantic reads evaluated annotations faster than strings; a model's
+own name in a validator's return type is quoted), a default that is a model is made
+with ``model_construct()`` (nothing built at import) and validators and default
+factories are module functions or partials, not closures or lambdas (the schema
+is pickled).
 """
 
 import re
@@ -41,4 +50,4 @@ Text = Annotated[str, _StrictInput(), Field(max_length=300), AfterValidator(_pri
 class Strict(BaseModel):
     """Base of every deck section: unknown keys are errors, values are frozen and finite."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, defer_build=True)

@@ -9,12 +9,12 @@ first station follows the previous shaft's last one.
 The schema knows nothing of solvers: :mod:`rotordrop_cli.model` translates it.
 """
 
-from __future__ import annotations
+from typing import Any, Literal
 
-from typing import Literal
+from pydantic import Field, GetCoreSchemaHandler, model_validator
+from pydantic_core import CoreSchema
 
-from pydantic import Field, model_validator
-
+from rotordrop_cli.deck import schema_cache
 from rotordrop_cli.deck.amb import AMB, AMBForceCurrent
 from rotordrop_cli.deck.assessment import Assessment
 from rotordrop_cli.deck.aux_bearing import (
@@ -66,7 +66,7 @@ class Material(Strict):
     )
 
     @model_validator(mode="after")
-    def _check(self) -> Material:
+    def _check(self) -> "Material":
         if (self.G is None) == (self.nu is None):
             raise ValueError(f"material '{self.name}': give exactly one of G or nu")
         if self.E <= 0 or self.density <= 0 or (self.G is not None and self.G <= 0):
@@ -92,7 +92,7 @@ class Pedestal(Strict):
     cyy: Damping = 0.0
 
     @model_validator(mode="after")
-    def _check(self) -> Pedestal:
+    def _check(self) -> "Pedestal":
         if self.mass <= 0 or self.kxx <= 0 or self.kyy <= 0:
             raise ValueError("pedestal mass and stiffness must be positive")
         return self
@@ -125,7 +125,7 @@ class Bearing(Strict):
     pedestal: Pedestal | None = None
 
     @model_validator(mode="after")
-    def _check(self) -> Bearing:
+    def _check(self) -> "Bearing":
         n = None if self.speeds is None else len(self.speeds)
         for key in ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy"):
             v = getattr(self, key)
@@ -173,6 +173,12 @@ class Environment(Strict):
     )
 
 
+class StaticLoad(Strict):
+    station: Int
+    fx: Force = 0.0
+    fy: Force = 0.0
+
+
 class StaticAnalysis(Strict):
     """Static deflection and bearing loads under gravity (and static loads)."""
 
@@ -185,12 +191,6 @@ class StaticAnalysis(Strict):
         ),
     )
     loads: list[StaticLoad] = Field(default_factory=list)
-
-
-class StaticLoad(Strict):
-    station: Int
-    fx: Force = 0.0
-    fy: Force = 0.0
 
 
 class CriticalSpeedMap(Strict):
@@ -215,7 +215,7 @@ class CriticalSpeedMap(Strict):
     )
 
     @model_validator(mode="after")
-    def _check(self) -> CriticalSpeedMap:
+    def _check(self) -> "CriticalSpeedMap":
         if not 0 < self.k_min < self.k_max:
             raise ValueError("need 0 < k_min < k_max")
         return self
@@ -255,10 +255,23 @@ class Deck(Strict):
     ambs: list[AMB] = Field(default_factory=list)
     aux_bearings: list[AuxBearing] = Field(default_factory=list)
     imbalances: list[Imbalance] = Field(default_factory=list)
-    environment: Environment = Environment()
-    analyses: Analyses = Analyses()
+    environment: Environment = Environment.model_construct()
+    analyses: Analyses = Analyses.model_construct()
     sweep: SweepSection | None = None
-    assessment: Assessment = Assessment()
+    assessment: Assessment = Assessment.model_construct()
+
+    @classmethod
+    def __get_pydantic_core_schema__(
+        cls, source: Any, handler: GetCoreSchemaHandler
+    ) -> "CoreSchema":
+        """The core schema kept by :mod:`~rotordrop_cli.deck.schema_cache` when it is current,
+        else pydantic's own (start-up: generating it is most of ``rotordrop validate``)."""
+        cached = schema_cache.load()
+        return cached if cached is not None else handler(source)
+
+    @classmethod
+    def __pydantic_on_complete__(cls) -> "None":
+        schema_cache.save(cls.__pydantic_core_schema__)
 
     @property
     def n_stations(self) -> int:
@@ -273,7 +286,7 @@ class Deck(Strict):
         return out
 
     @model_validator(mode="after")
-    def _cross_references(self) -> Deck:
+    def _cross_references(self) -> "Deck":
         """Checks across sections; messages name the deck location."""
         names = [m.name for m in self.materials]
         if len(set(names)) != len(names):
@@ -300,7 +313,7 @@ class Deck(Strict):
         n = self.n_stations
         where = f"stations are 1..{n}"
 
-        def check_station(loc: str, st: int) -> None:
+        def check_station(loc: str, st: int) -> "None":
             if not 1 <= st <= n:
                 raise ValueError(f"{loc}: station {st} does not exist ({where})")
 
@@ -355,7 +368,7 @@ class Deck(Strict):
             self._check_unbalance(self.analyses.unbalance_response, check_station)
         return self
 
-    def _check_unbalance(self, ur: UnbalanceResponse, check_station: object) -> None:
+    def _check_unbalance(self, ur: UnbalanceResponse, check_station: object) -> "None":
         loc = "analyses.unbalance_response"
         if not self.imbalances:
             raise ValueError(
@@ -371,7 +384,7 @@ class Deck(Strict):
                     f"(bearings and AMBs: {names or 'none'})"
                 )
 
-    def _check_transient(self, tr: TransientAnalysis, check_station: object) -> None:
+    def _check_transient(self, tr: TransientAnalysis, check_station: object) -> "None":
         loc = "analyses.transient"
         names = [a.name for a in self.ambs]
         dropped = names if tr.drop.ambs == "all" else tr.drop.ambs
@@ -404,6 +417,3 @@ class Deck(Strict):
                     f"{loc}.amb_events[{i}]: AMB '{ev.amb}' is not a force_current AMB; "
                     "power events of linear AMBs are given by analyses.transient.drop"
                 )
-
-
-StaticAnalysis.model_rebuild()

@@ -1,8 +1,6 @@
 """Deck sections of the rotor itself: shaft elements (uniform, tapered, repeated), shafts and
 rigid disks (by mass properties or by geometry)."""
 
-from __future__ import annotations
-
 import math
 
 from pydantic import Field, PrivateAttr, model_validator
@@ -40,7 +38,7 @@ class Element(Strict):
     repeat: Int = Field(1, ge=1, le=10_000, description="The element stands this many times")
 
     @model_validator(mode="after")
-    def _check(self) -> Element:
+    def _check(self) -> "Element":
         if self.length <= 0:
             raise ValueError(f"length must be positive (got {self.length:g} m)")
         tapered = [
@@ -126,7 +124,7 @@ class Shaft(Strict):
     _origin: list[int] | None = PrivateAttr(None)
 
     @model_validator(mode="after")
-    def _expand_repeat(self) -> Shaft:
+    def _expand_repeat(self) -> "Shaft":
         if any(el.repeat > 1 for el in self.elements):
             out, origin = [], []
             for j, el in enumerate(self.elements):
@@ -165,7 +163,7 @@ class Disk(Strict):
     material: str | None = Field(None, description="Geometric disk: material name")
 
     @model_validator(mode="after")
-    def _check(self) -> Disk:
+    def _check(self) -> "Disk":
         geo = [k for k in ("od", "id", "width", "material") if getattr(self, k) is not None]
         inertial = [k for k in ("mass", "Ip", "It") if getattr(self, k) is not None]
         if geo and inertial:
@@ -192,7 +190,7 @@ class Disk(Strict):
                 object.__setattr__(self, k, 0.0)
         return self
 
-    def with_density(self, density: float) -> None:
+    def with_density(self, density: float) -> "None":
         """Fill mass, Ip, It of a geometric disk from the material density (frozen model)."""
         assert self.od is not None and self.width is not None
         od, id_, w = self.od, self.id or 0.0, self.width

@@ -1,7 +1,5 @@
 """Deck sections ``[analyses.stability]`` and ``[analyses.unbalance_response]``."""
 
-from __future__ import annotations
-
 import math
 from typing import TYPE_CHECKING, Literal
 
@@ -24,7 +22,7 @@ class SpeedRange(Strict):
     n: Int = Field(ge=2, le=100000, description="Number of speeds (>= 2)")
 
     @model_validator(mode="after")
-    def _check(self) -> SpeedRange:
+    def _check(self) -> "SpeedRange":
         if self.start < 0:
             raise ValueError(f"start must be >= 0 (got {self.start * _RPM:g} rpm)")
         if self.stop <= self.start:
@@ -59,14 +57,14 @@ class _SpeedSweep(Strict):
         return _check_speed_list(v)
 
     @model_validator(mode="after")
-    def _one_of(self) -> _SpeedSweep:
+    def _one_of(self) -> "_SpeedSweep":
         if (self.speeds is None) == (self.speed_range is None):
             raise ValueError(
                 "give exactly one of 'speeds' (a list) or 'speed_range' = {start, stop, n}"
             )
         return self
 
-    def speed_values(self) -> np.ndarray:
+    def speed_values(self) -> "np.ndarray":
         """The spin speeds [rad/s], shape (n,)."""
         import numpy as np
 
@@ -77,6 +75,12 @@ class _SpeedSweep(Strict):
         return np.linspace(r.start, r.stop, r.n)
 
 
+def _synchronous_only() -> list[int]:
+    """Default excitation orders: the 1 x line (a module function, not a lambda: the deck's
+    core schema is pickled by :mod:`rotordrop_cli.deck.schema_cache`)."""
+    return [1]
+
+
 class StabilityAnalysis(_SpeedSweep):
     """Damped eigenvalues vs spin speed: Campbell diagram, log decrement, whirl, stability."""
 
@@ -84,7 +88,7 @@ class StabilityAnalysis(_SpeedSweep):
         12, ge=1, le=200, description="Number of modes (lowest damped frequencies) to track"
     )
     nx_lines: list[Int] = Field(
-        default_factory=lambda: [1],
+        default_factory=_synchronous_only,
         description="Excitation orders n of the n x spin-speed lines (1 = synchronous)",
     )
     mode_shape_speeds: list[AngularSpeed] = Field(
@@ -131,7 +135,7 @@ class UnbalanceResponse(_SpeedSweep):
     )
 
     @model_validator(mode="after")
-    def _range(self) -> UnbalanceResponse:
+    def _range(self) -> "UnbalanceResponse":
         r = self.operating_range
         if r is not None and not 0 <= r[0] <= r[1]:
             raise ValueError("operating_range: need 0 <= minimum <= maximum continuous speed")

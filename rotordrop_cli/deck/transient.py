@@ -1,7 +1,5 @@
 """Deck section ``[analyses.transient]``: the nonlinear drop transient."""
 
-from __future__ import annotations
-
 from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
@@ -37,7 +35,7 @@ class LinearSpeed(Strict):
     t_start: Time = Field(0.0, description="Time at which the change starts")
 
     @model_validator(mode="after")
-    def _check(self) -> LinearSpeed:
+    def _check(self) -> "LinearSpeed":
         if self.rate is None and (self.end is None or self.duration is None):
             raise ValueError("give 'end' and 'duration', or 'rate'")
         if self.rate is not None and (self.end is not None or self.duration is not None):
@@ -81,7 +79,7 @@ class TableSpeed(Strict):
     speeds: list[AngularSpeed] = Field(min_length=2)
 
     @model_validator(mode="after")
-    def _check(self) -> TableSpeed:
+    def _check(self) -> "TableSpeed":
         if len(self.times) != len(self.speeds):
             raise ValueError("times and speeds must have the same length")
         if any(b <= a for a, b in zip(self.times, self.times[1:], strict=False)):
@@ -102,7 +100,7 @@ class Drop(Strict):
     decay_time: Time = Field(0.0, description="Preload decay time constant (0 = instantly)")
 
     @model_validator(mode="after")
-    def _check(self) -> Drop:
+    def _check(self) -> "Drop":
         if self.time < 0 or self.decay_time < 0:
             raise ValueError("time and decay_time must be >= 0")
         return self
@@ -125,7 +123,7 @@ class Shock(Strict):
     ay: list[Acceleration]
 
     @model_validator(mode="after")
-    def _check(self) -> Shock:
+    def _check(self) -> "Shock":
         if not len(self.times) == len(self.ax) == len(self.ay):
             raise ValueError("times, ax and ay must have the same length")
         if any(b <= a for a, b in zip(self.times, self.times[1:], strict=False)):
@@ -182,7 +180,7 @@ class OutputThinning(Strict):
     )
 
     @model_validator(mode="after")
-    def _check(self) -> OutputThinning:
+    def _check(self) -> "OutputThinning":
         if self.time < 0:
             raise ValueError(f"time must be >= 0 (got {self.time:g} s)")
         return self
@@ -237,7 +235,7 @@ class TransientAnalysis(Strict):
         "to rest; t_end is then the longest it may take)",
     )
     speed: SpeedProfile
-    drop: Drop = Drop()
+    drop: Drop = Drop.model_construct()
     initial: Literal["centred", "static", "steady"] = Field(
         "centred",
         description="'centred': rotor at the bearing centres (paper worst case); 'static': "
@@ -269,7 +267,7 @@ class TransientAnalysis(Strict):
     )
 
     @model_validator(mode="after")
-    def _check(self) -> TransientAnalysis:
+    def _check(self) -> "TransientAnalysis":
         if self.t_end <= 0:
             raise ValueError("t_end must be > 0")
         if self.dt <= 0:
@@ -305,7 +303,7 @@ class TransientAnalysis(Strict):
                 )
         return self
 
-    def _check_adaptive(self, ad: AdaptiveStep) -> None:
+    def _check_adaptive(self, ad: AdaptiveStep) -> "None":
         if self.method != "newmark":
             raise ValueError(
                 f"adaptive: step size control needs method = 'newmark' (its local error "

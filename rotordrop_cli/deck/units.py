@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import re
 import sys
-from functools import cache, lru_cache
+from functools import cache, lru_cache, partial
 from typing import TYPE_CHECKING, Annotated
 
 from pydantic import BeforeValidator, WithJsonSchema
@@ -227,12 +227,11 @@ def _to_si_cached(value: object, dimension: str) -> float:
 
 
 def _quantity(dimension: str, label: str) -> object:
-    def convert(v: object) -> object:
-        return _to_si_cached(v, dimension)
-
+    # a partial of a module function, not a closure: the deck's core schema can be pickled
+    # (rotordrop_cli.deck.schema_cache)
     return Annotated[
         float,
-        BeforeValidator(convert),
+        BeforeValidator(partial(_to_si_cached, dimension=dimension)),
         WithJsonSchema(
             {
                 "anyOf": [{"type": "number"}, {"type": "string"}],
@@ -245,19 +244,20 @@ def _quantity(dimension: str, label: str) -> object:
 MAX_TABLE = 100_000
 
 
+def _table_to_si(v: object, dimension: str) -> object:
+    """One quantity, or each of a list of them, to SI."""
+    if isinstance(v, list):
+        if len(v) > MAX_TABLE:
+            raise ValueError(f"a table of {len(v)} values (at most {MAX_TABLE})")
+        return [_to_si_cached(x, dimension) for x in v]
+    return _to_si_cached(v, dimension)
+
+
 def _quantity_or_table(dimension: str, label: str) -> object:
     """A quantity, or a list of them (a table over the ``speeds`` of the same section)."""
-
-    def convert(v: object) -> object:
-        if isinstance(v, list):
-            if len(v) > MAX_TABLE:
-                raise ValueError(f"a table of {len(v)} values (at most {MAX_TABLE})")
-            return [_to_si_cached(x, dimension) for x in v]
-        return _to_si_cached(v, dimension)
-
     return Annotated[
         float | list[float],
-        BeforeValidator(convert),
+        BeforeValidator(partial(_table_to_si, dimension=dimension)),
         WithJsonSchema(
             {
                 "anyOf": [
