@@ -277,8 +277,12 @@ def eigen_tasks(repeat: int) -> list[dict[str, Any]]:
 
 
 def _cli() -> list[str]:
-    script = Path(sys.executable).with_name("rotordrop")
-    return [str(script)] if script.exists() else [sys.executable, "-m", "rotordrop_cli.cli"]
+    """The ``rotordrop`` console script as pip writes it, for the entry point pyproject.toml
+    declares now (whatever the installed script was generated from)."""
+    target = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
+    module, func = target["rotordrop"].split(":")
+    code = f"import sys; from {module} import {func}; sys.argv[0] = 'rotordrop'; sys.exit({func}())"
+    return [sys.executable, "-c", code]
 
 
 def _child(args: list[str], repeat: int) -> tuple[float, float]:
@@ -308,7 +312,7 @@ def startup(repeat: int) -> list[dict[str, Any]]:
         (
             "startup_deck_models",
             "import rotordrop_cli.deck.loader",
-            "import of the deck loader: pydantic builds the deck models",
+            "import of the deck loader: pydantic and the deck model classes (built on use)",
         ),
     ):
         cpu, wall = _child([sys.executable, "-c", code], repeat)

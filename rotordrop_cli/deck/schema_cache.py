@@ -10,9 +10,10 @@ pydantic-core versions and the source of every module of :mod:`rotordrop_cli.dec
 a change of any of them starts a new file, so a stale schema is never read. The
 file holds data and references (by module and name) to the deck's classes and
 validator functions, resolved against the code that runs: it is read with an
-unpickler that imports nothing outside :mod:`rotordrop_cli.deck`, pydantic and a
-few standard modules. A missing, unreadable or foreign file is ignored (the
-schema is generated as without the cache and the file rewritten, atomically).
+unpickler that resolves only the deck modules' own classes and functions and a
+short list of pydantic's constraint checks. A missing, unreadable or foreign file
+(one naming anything else) is ignored: the schema is generated as without the
+cache and the file rewritten, atomically.
 ``ROTORDROP_NO_SCHEMA_CACHE=1`` turns the cache off.
 
 The schema is handed to pydantic through the documented hook
@@ -28,15 +29,26 @@ import os
 import pickle
 import sys
 from pathlib import Path
+from types import FunctionType
 from typing import Any
 
 #: where the schema in use came from: "cache", "built" (and saved when possible) or None
 source: str | None = None
 
-#: modules whose names the cached schema may reference (prefixes end with ".")
-_ALLOWED = ("rotordrop_cli.deck.", "pydantic.", "pydantic_core.", "annotated_types")
-_ALLOWED_EXACT = {"pydantic", "pydantic_core", "functools"}
-_BUILTINS = {"dict", "list", "tuple", "set", "frozenset", "float", "int", "str", "bytes"}
+_DECK = "rotordrop_cli.deck."
+_CHECKS = ("greater_than", "greater_than_or_equal", "less_than", "less_than_or_equal")
+#: the names outside the deck modules that a deck schema refers to
+_NAMES = {
+    ("functools", "partial"),
+    ("pydantic.json_schema", "WithJsonSchema"),
+    ("pydantic._internal._validators", "forbid_inf_nan_check"),
+    *(("pydantic._internal._validators", f"{c}_validator") for c in _CHECKS),
+    *(("pydantic._internal._validators", f"{c}_length_validator") for c in ("min", "max")),
+    *(("builtins", n) for n in ("dict", "list", "tuple", "set", "frozenset", "float", "int")),
+    *(("builtins", n) for n in ("str", "bytes", "bool")),
+}
+#: the one attribute read on an object that is not a deck class
+_HOOK = "__get_pydantic_json_schema__"
 
 
 def _enabled() -> bool:
@@ -60,31 +72,37 @@ def _file() -> Path:
     return _folder() / f"deck-schema-{h.hexdigest()[:20]}.pickle"
 
 
+def _own(obj: Any, module: str) -> bool:
+    """``obj`` is a class or function defined in the deck module ``module``."""
+    return isinstance(obj, type | FunctionType) and obj.__module__ == module
+
+
 def _method(owner: Any, name: str) -> Any:
-    """``getattr`` as pickle uses it for bound methods, on deck classes and pydantic's
-    schema annotations only, and never for a private (dunder) name but pydantic's hook."""
-    kind = owner if isinstance(owner, type) else type(owner)
-    if not (kind.__module__.startswith(_ALLOWED) or kind.__module__ in _ALLOWED_EXACT):
-        raise pickle.UnpicklingError(f"getattr on {kind.__qualname__} in a deck schema")
-    if name.startswith("__") and name != "__get_pydantic_json_schema__":
-        raise pickle.UnpicklingError(f"getattr of {name} in a deck schema")
+    """``getattr`` as pickle uses it for methods: an attribute a deck class defines itself
+    (its validators), or pydantic's JSON Schema hook; nothing else."""
+    if isinstance(owner, type) and owner.__module__.startswith(_DECK) and name != _HOOK:
+        ours = [c for c in owner.__mro__ if c.__module__.startswith(_DECK)]
+        if not any(name in vars(c) for c in ours):
+            raise pickle.UnpicklingError(f"{owner.__qualname__}.{name} in a deck schema")
+    elif name != _HOOK:
+        raise pickle.UnpicklingError(f"{type(owner).__qualname__}.{name} in a deck schema")
     return getattr(owner, name)
 
 
 class _Unpickler(pickle.Unpickler):
-    """Resolves only names of the deck modules, pydantic and a few standard modules."""
+    """Resolves the deck modules' own classes and functions and the few names of
+    :data:`_NAMES`; anything else in the file is an error (the file is then ignored)."""
 
     def find_class(self, module: str, name: str) -> Any:
-        if module == "builtins" and name == "getattr":
+        if (module, name) == ("builtins", "getattr"):
             return _method
-        allowed = (
-            module in _ALLOWED_EXACT
-            or module.startswith(_ALLOWED)
-            or (module == "builtins" and name in _BUILTINS)
-        )
-        if not allowed:
-            raise pickle.UnpicklingError(f"{module}.{name} is not allowed in a deck schema")
-        return super().find_class(module, name)
+        if (module, name) in _NAMES:
+            return super().find_class(module, name)
+        if module.startswith(_DECK):
+            obj = super().find_class(module, name)
+            if _own(obj, module):
+                return obj
+        raise pickle.UnpicklingError(f"{module}.{name} is not allowed in a deck schema")
 
 
 def load() -> Any | None:
@@ -113,9 +131,7 @@ def save(schema: Any) -> None:
         return
     try:
         data = pickle.dumps(schema, protocol=pickle.HIGHEST_PROTOCOL)
-        path = _file()
-        if path.exists():
-            return
+        path = _file()  # (re)written: a file that could not be read is replaced
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
         tmp.write_bytes(data)
