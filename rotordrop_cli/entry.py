@@ -57,20 +57,26 @@ def _fast_validate(args: list[str]) -> bool:
         line = validation_line(Path(args[1]))
     except Exception:  # invalid (or unreadable, too large): the app reports it
         return False
-    print(line, flush=True)
-    _exit_now()
+    try:
+        print(line, flush=True)
+    except BrokenPipeError:  # stdout closed early (| head -0): exit 1, as the typer app
+        _exit_now(1)
+    _exit_now(0)
     return True  # not reached
 
 
-def _exit_now() -> None:
-    """Exit 0 at once: the exit handlers run (the unit table is saved), the tear-down of
-    the interpreter (a tenth of ``validate``; nothing is open, nothing left to write) not."""
+def _exit_now(code: int) -> None:
+    """Exit at once: the exit handlers run (the unit table is saved), the tear-down of the
+    interpreter (a tenth of ``validate``; nothing is open, nothing left to write) not."""
     import atexit
 
     atexit._run_exitfuncs()
-    sys.stdout.flush()
-    sys.stderr.flush()
-    os._exit(0)
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except OSError:
+            pass
+    os._exit(code)
 
 
 #: commands whose numerics run on one BLAS thread
