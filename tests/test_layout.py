@@ -131,6 +131,8 @@ def test_numerics_never_import_plots_cli_or_matplotlib() -> None:
         # numba: the transient (kernels) is imported only when a deck asks for it
         ("rotordrop_cli.runner", ["matplotlib", "dask", "distributed", "scipy.signal", "numba"]),
         ("rotordrop_cli.cli", ["matplotlib", "dask", "scipy.signal", "numba", "h5py"]),
+        # the console script: typer and pydantic only once it knows it needs them
+        ("rotordrop_cli.entry", ["typer", "pydantic", "numpy", "rich", "rotordrop_cli.deck"]),
     ],
 )
 def test_importing_does_not_pull_in_heavy_libraries(module: str, heavy: list[str]) -> None:
