@@ -55,6 +55,8 @@ def _fast_validate(args: list[str]) -> bool:
         return False  # shell completion is the typer app's
     try:
         line = validation_line(Path(args[1]))
+    except KeyboardInterrupt:  # Ctrl-C: exit 130 without a word, as the typer app
+        raise SystemExit(130) from None
     except Exception:  # invalid (or unreadable, too large): the app reports it
         return False
     try:
