@@ -149,3 +149,17 @@ def test_the_file_name_follows_every_deck_module(monkeypatch: pytest.MonkeyPatch
 
     monkeypatch.setattr(Path, "read_bytes", edited)
     assert schema_cache._file() != before
+
+
+def test_the_deck_schema_pickles_and_reads_back_with_the_restricted_unpickler() -> None:
+    """A lambda, closure or unlisted pydantic function in a deck model would silently turn
+    the cache off (every command builds the schema again): this names the culprit."""
+    import io
+
+    from rotordrop_cli.deck.loader import load_deck
+    from rotordrop_cli.deck.schema import Deck
+
+    load_deck(NEDO)  # the schema is built (or read) on first use
+    data = pickle.dumps(Deck.__pydantic_core_schema__, protocol=pickle.HIGHEST_PROTOCOL)
+    back = schema_cache._Unpickler(io.BytesIO(data)).load()
+    assert pickle.dumps(back, protocol=pickle.HIGHEST_PROTOCOL) == data
