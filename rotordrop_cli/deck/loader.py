@@ -11,7 +11,6 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
-import tomli_w
 from pydantic import ValidationError
 
 from rotordrop_cli.deck.schema import Deck
@@ -348,6 +347,12 @@ def read_deck_data(path: str | Path, _seen: tuple[Path, ...] = ()) -> tuple[dict
     ``name``. Chains (up to
     :data:`MAX_EXTENDS`) are allowed, cycles not.
     """
+    data, text, _ = _read(path, _seen)
+    return data, text
+
+
+def _read(path: str | Path, _seen: tuple[Path, ...]) -> tuple[dict[str, Any], str, Any]:
+    """:func:`read_deck_data`, and the value of the file's own ``extends`` (None without)."""
     p = Path(path)
     fmt = _fmt(p)
     try:
@@ -360,16 +365,16 @@ def read_deck_data(path: str | Path, _seen: tuple[Path, ...] = ()) -> tuple[dict
     data = _parse_text(text, fmt, str(p))
     base_name = data.pop("extends", None)
     if base_name is None:
-        return data, text
+        return data, text, None
     base_path = _base_path(p, base_name, len(_seen))
     if base_path in _seen or base_path == p.resolve():
         shown = _cut(repr(base_name), 60)
         raise DeckError(
             str(p), [("extends", f"{shown} is already in the chain of extends (a cycle)")]
         )
-    base, _ = read_deck_data(base_path, (*_seen, p.resolve()))
+    base, _, _ = _read(base_path, (*_seen, p.resolve()))
     try:
-        return merge(base, data), text
+        return merge(base, data), text, base_name
     except PatchError as exc:
         raise DeckError(str(p), [(exc.loc, str(exc))]) from None
 
@@ -390,10 +395,11 @@ def load_deck(path: str | Path) -> LoadedDeck:
     every results file holds a complete, self-contained deck.
     """
     p = Path(path)
-    data, text = read_deck_data(p)
+    data, text, base = _read(p, ())
     deck = validate_deck(data, str(p))
-    base = _parse_text(text, _fmt(p), str(p)).get("extends")
     if base is not None:
+        import tomli_w  # only to write out a resolved deck
+
         try:
             resolved = tomli_w.dumps(_drop_none(data))
         except (TypeError, ValueError) as exc:
