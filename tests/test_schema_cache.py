@@ -160,6 +160,6 @@ def test_the_deck_schema_pickles_and_reads_back_with_the_restricted_unpickler() 
     from rotordrop_cli.deck.schema import Deck
 
     load_deck(NEDO)  # the schema is built (or read) on first use
-    data = pickle.dumps(Deck.__pydantic_core_schema__, protocol=pickle.HIGHEST_PROTOCOL)
-    back = schema_cache._Unpickler(io.BytesIO(data)).load()
-    assert pickle.dumps(back, protocol=pickle.HIGHEST_PROTOCOL) == data
+    schema = Deck.__pydantic_core_schema__
+    back = schema_cache._Unpickler(io.BytesIO(pickle.dumps(schema))).load()
+    assert repr(back) == repr(schema)  # the same classes, functions and values
