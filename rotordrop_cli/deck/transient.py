@@ -219,7 +219,7 @@ class Reduction(Strict):
     max_modes: Int = Field(400, ge=0, le=10000, description="At most this many modes")
 
     @model_validator(mode="after")
-    def _check(self) -> Reduction:
+    def _check(self) -> "Reduction":
         if not self.cutoff > 0:
             raise ValueError(f"cutoff must be > 0 (got {self.cutoff:g} Hz)")
         return self
