@@ -301,7 +301,9 @@ def implicit_step(
     # solved state instead of the predictor (K_eff dq = -G (dw dv + dwd dq) - dK dq - dC dv)
     n_pass = 1 + (cfg.corrector if (gyro or varying) else 0)
     u, info, ridx = wk.u, wk.info, wk.race_idx
+    g_conv, tol_conv = 0.0, 0.0  # residual and tolerance of the last converged Newton
     for pas in range(n_pass):
+        solve = True
         if pas > 0:
             f = st.f
             H = op.HsT
@@ -329,15 +331,24 @@ def implicit_step(
                 subtract_change(op.sup, w_theta, wk.s_q, wk.s_v, wk.sup_k, wk.sup_c, rhs)
                 for i in range(n):
                     rp[i] += rhs[perm[i]]
+            for i in range(m):
+                wk.du[i] = ql[s_dofs[i]]
             if dense:
                 dense_solve_ordered(op.inv_t, perm, rp, ql, wk.dsol, True)
             else:
                 band_solve_ordered_add(op.band, rp, ql)
+            # the correction moved the linear response at the Newton DOFs by less than the
+            # converged residual's margin: the iterate still solves the step's equations
+            # within tolerance (|g - dql_s| <= |g| + |dql_s|), no new iteration
+            shift = 0.0
+            for i in range(m):
+                shift = max(shift, abs(ql[s_dofs[i]] - wk.du[i]))
+            solve = g_conv + shift > tol_conv
             if not last:
                 for i in range(n):
                     wk.qp[i] += wk.s_q[i]
                     wk.vp[i] += wk.s_v[i]
-        if m > 0:
+        if m > 0 and solve:
             u, g, du, vs, fs = wk.u, wk.g, wk.du, wk.vs, wk.fs
             jq, jv, jr, jac, info = wk.jq, wk.jv, wk.jr, wk.jac, wk.info
             ridx = wk.race_idx
@@ -402,6 +413,7 @@ def implicit_step(
                 cnt.newton_total[0] += 1
                 if gnorm <= cfg.atol + cfg.rtol * unorm:
                     converged = True
+                    g_conv, tol_conv = gnorm, cfg.atol + cfg.rtol * unorm
                     cnt.newton_max[0] = max(cnt.newton_max[0], it + 1)
                     break
                 if gnorm > g_prev and backtracks < 6:  # the last step made it worse: halve it
