@@ -381,9 +381,14 @@ def implicit_step(
                         wk.s_r[b] = u[int(ridx[b])]
                 for i in range(m):
                     fs[i] = 0.0
+                # the force tangent: aux_forces writes its 2 x 2 blocks whole, the AMB
+                # axes add into their actuator rows (zeroed here); every other entry of
+                # jq, jv is zero from the start and never written
+                for ax in range(na):
+                    ia = int(ambs.table[ax, ACT])
                     for j in range(m):
-                        jq[i, j] = 0.0
-                        jv[i, j] = 0.0
+                        jq[ia, j] = 0.0
+                        jv[ia, j] = 0.0
                 aux_forces(aux, u, vs, w_theta, wk.s_r, fs, jq, jv, jr, wk.dtf, info, wk.jac24)
                 for ax in range(na):
                     p = ambs.table[ax]
