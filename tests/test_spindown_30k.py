@@ -194,7 +194,9 @@ def test_transposed_newton_block_is_caught_by_the_state_check(
     from rotordrop_cli.analyses.transient import operators
 
     first = '[analyses.transient]\nt_end = "0.05 s"\n'
-    _, _, ok, _ = _run(SCEN / "nedo_spindown_50k.toml", tmp_path, first)
+    for sub in ("ok", "bad"):
+        (tmp_path / sub).mkdir()
+    _, _, ok, _ = _run(SCEN / "nedo_spindown_50k.toml", tmp_path / "ok", first)
     built = operators.implicit_operators
 
     def transposed(*args, **kwargs):  # noqa: ANN002, ANN003, ANN202
@@ -202,7 +204,7 @@ def test_transposed_newton_block_is_caught_by_the_state_check(
         return op._replace(Hss=np.ascontiguousarray(op.Hss.T))
 
     monkeypatch.setattr(operators, "implicit_operators", transposed)
-    _, _, bad, _ = _run(SCEN / "nedo_spindown_50k.toml", tmp_path, first)
+    _, _, bad, _ = _run(SCEN / "nedo_spindown_50k.toml", tmp_path / "bad", first)
     assert ok.halvings < 100 and bad.halvings > 1000
     assert abs(ok.energy_residual) < 1e-8 and abs(bad.energy_residual) < 1e-8
 
