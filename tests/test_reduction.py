@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from conftest import beam_deck
 from test_transient import run
-from test_transient_engine import K_HIGH, K_LOW, W_MAX, _static_sag, _table
+from test_transient_engine import W_MAX, _table, assert_follows_the_static_sag
 
 from rotordrop_cli.analyses import AnalysisError
 from rotordrop_cli.analyses.transient import reduced, setup, solve_transient
@@ -174,12 +174,7 @@ def test_reduced_rundown_follows_the_speed_dependent_bearings() -> None:
     )
     _, res, h = run(_table(tr))
     assert res.status == "ok" and res.reduced_dofs > 0
-    t, y = h.t[:], h.x[:, 2, 1]
-    for frac in (0.9, 0.5, 0.2, 0.05):
-        i = int(np.argmin(np.abs(t - 1.5 * (1 - frac))))
-        k = K_LOW + frac * (K_HIGH - K_LOW)
-        assert y[i] == pytest.approx(_static_sag(k), rel=1e-2)
-    assert y[-1] == pytest.approx(_static_sag(K_LOW), rel=1e-4)
+    assert_follows_the_static_sag(h)
 
 
 def test_dense_step_equals_the_banded_step(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -77,6 +77,13 @@ def test_rundown_sag_follows_the_speed_dependent_bearings(rundowns) -> None:  # 
     from 6 um to 874 um (the frozen-coefficient engine ended at the 20 000 rpm sag)."""
     (model, res, h), _ = rundowns
     assert res.status == "ok" and res.factorizations > 50
+    assert_follows_the_static_sag(h)
+    assert _static_sag(K_LOW) < -8e-4 and _static_sag(K_HIGH) > -7e-6
+
+
+def assert_follows_the_static_sag(h) -> None:  # noqa: ANN001
+    """The disk sag of a run-down history against the static sag at 90 ... 5 % of the
+    speed (1 %), and settled on the soft bearings at the end (1e-4)."""
     t, y = h.t[:], h.x[:, 2, 1]
     for frac in (0.9, 0.5, 0.2, 0.05):
         i = int(np.argmin(np.abs(t - 1.5 * (1 - frac))))
@@ -85,7 +92,6 @@ def test_rundown_sag_follows_the_speed_dependent_bearings(rundowns) -> None:  # 
         assert y[i] == pytest.approx(_static_sag(k), rel=1e-2)
     # held at 0 rpm for 0.5 s (zeta 0.3 at 1e5 N/m): settled on the soft bearings
     assert y[-1] == pytest.approx(_static_sag(K_LOW), rel=1e-4)
-    assert _static_sag(K_LOW) < -8e-4 and _static_sag(K_HIGH) > -7e-6
 
 
 def test_rundown_does_not_depend_on_the_speed_tolerance(rundowns) -> None:  # noqa: ANN001

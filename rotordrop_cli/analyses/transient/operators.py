@@ -46,12 +46,9 @@ def implicit_operators(
     n = ls.M.shape[0]
     C = bd.C + omega * bd.G  # diagonals: the same sums as the full matrices, entry by entry
     Keff = (bd.K + omega_dot * bd.G) + c1 * C + c0 * bd.M
+    Zi, Zq = _condensed_controllers(ls, h, c1)
     if nz:
-        Zi = np.linalg.inv(np.eye(nz) - 0.5 * h * amb.A)
-        Zq = Zi @ (0.5 * h * (amb.Eq + c1 * amb.Ev))
         Keff = Keff + band_matrices([_decouple(amb.B @ Zq, ls.pinned, 0.0)], bd.perm, bd.w).d[0]
-    else:
-        Zi, Zq = np.zeros((0, 0)), np.zeros((0, n))
     Keff[bd.w, bd.pinned] = 1.0
     try:
         band = band_factor_diagonals(Keff, bd.perm)
@@ -59,12 +56,39 @@ def implicit_operators(
         raise AnalysisError(f"analyses.transient: {e}; reduce dt") from None
     H = np.empty((len(s_dofs), n))
     band_unit_solves(band, np.asarray(s_dofs, dtype=np.int64), H, np.empty(n))
-    B = amb.B.copy()
-    B[ls.pinned] = 0.0
     used = np.flatnonzero((np.abs(C) + np.abs(bd.M) + np.abs(bd.G)).sum(axis=1) > 0)
+    mcg = band_stack(np.stack([c0 * bd.M, C, -bd.G]), used)
+    return _implicit(ls, s_dofs, band, mcg, H, Zi, Zq, sup, np.zeros((3, 0, 0)), np.zeros((0, 0)))
+
+
+def _condensed_controllers(ls: LinearSystem, h: float, c1: float) -> tuple[np.ndarray, ...]:
+    """Trapezoidal controller states condensed into the step: (I - h/2 A)^-1 and
+    Zq = (I - h/2 A)^-1 h/2 (Eq + c1 Ev) (zero-size without linear AMB states)."""
+    amb = ls.amb
+    if not amb.n_z:
+        return np.zeros((0, 0)), np.zeros((0, ls.M.shape[0]))
+    Zi = np.linalg.inv(np.eye(amb.n_z) - 0.5 * h * amb.A)
+    return Zi, Zi @ (0.5 * h * (amb.Eq + c1 * amb.Ev))
+
+
+def _implicit(
+    ls: LinearSystem,
+    s_dofs: np.ndarray,
+    band: Band,
+    mcg: BandMatrices,
+    H: np.ndarray,
+    Zi: np.ndarray,
+    Zq: np.ndarray,
+    sup: Supports,
+    Dt: np.ndarray,
+    inv_t: np.ndarray,
+) -> Implicit:
+    """The operator record; ``H[j]`` = K_eff^-1 e_s_j in the model's DOF order."""
+    B = ls.amb.B.copy()
+    B[ls.pinned] = 0.0
     return Implicit(
         band=band,
-        MCG=band_stack(np.stack([c0 * bd.M, C, -bd.G]), used),
+        MCG=mcg,
         B=csr(B),
         HsT=H,
         # Hss[i, j] = K_eff^-1[s_i, s_j] = H[j, s_i]: the transpose of H[:, s], which
@@ -74,8 +98,8 @@ def implicit_operators(
         Zi=np.ascontiguousarray(Zi),
         Zq=np.ascontiguousarray(Zq),
         sup=sup,
-        Dt=np.zeros((3, 0, 0)),
-        inv_t=np.zeros((0, 0)),
+        Dt=np.ascontiguousarray(Dt),
+        inv_t=np.ascontiguousarray(inv_t),
     )
 
 
@@ -97,12 +121,9 @@ def _dense_implicit(
     M, C0, K, G = ls.dense_banded
     C = C0 + omega * G
     Kp = (K + omega_dot * G) + c1 * C + c0 * M
+    Zi, Zq = _condensed_controllers(ls, h, c1)
     if nz:
-        Zi = np.linalg.inv(np.eye(nz) - 0.5 * h * amb.A)
-        Zq = Zi @ (0.5 * h * (amb.Eq + c1 * amb.Ev))
         Kp += _decouple(amb.B @ Zq, ls.pinned, 0.0)[np.ix_(bd.perm, bd.perm)]
-    else:
-        Zi, Zq = np.zeros((0, 0)), np.zeros((0, n))
     Kp[bd.pinned, bd.pinned] = 1.0
     try:
         inv = np.linalg.inv(Kp)
@@ -114,21 +135,11 @@ def _dense_implicit(
     ip = np.empty_like(bd.perm)
     ip[bd.perm] = np.arange(n)
     H = np.ascontiguousarray(inv[np.ix_(ip, ip[np.asarray(s_dofs, dtype=np.int64)])].T)
-    B = amb.B.copy()
-    B[ls.pinned] = 0.0
     i = np.arange(n, dtype=np.int64)
-    return Implicit(
-        band=Band(np.zeros((n, 1)), bd.perm, np.ones(n), i, i + 1),  # the order only
-        MCG=BandMatrices(np.zeros((3, 1, n)), np.zeros(0, np.int64), np.zeros((3, 0), np.int64)),
-        B=csr(B),
-        HsT=H,
-        Hss=np.ascontiguousarray(H[:, s_dofs].T),
-        Zi=np.ascontiguousarray(Zi),
-        Zq=np.ascontiguousarray(Zq),
-        sup=sup,
-        Dt=np.ascontiguousarray(np.stack([(c0 * M).T, C.T, -G.T])),
-        inv_t=np.ascontiguousarray(inv.T),
-    )
+    band = Band(np.zeros((n, 1)), bd.perm, np.ones(n), i, i + 1)  # the order only
+    mcg = BandMatrices(np.zeros((3, 1, n)), np.zeros(0, np.int64), np.zeros((3, 0), np.int64))
+    Dt = np.stack([(c0 * M).T, C.T, -G.T])
+    return _implicit(ls, s_dofs, band, mcg, H, Zi, Zq, sup, Dt, inv.T)
 
 
 def explicit_operators(
