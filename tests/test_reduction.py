@@ -258,3 +258,20 @@ def test_reduction_error_from_the_driver_is_located() -> None:
 
 def test_dense_threshold() -> None:
     assert linalg.is_dense(21, 22) and not linalg.is_dense(7, 104)
+
+
+def test_rk4_runs_on_the_reduced_model_as_newmark_does() -> None:
+    """The explicit path on the reduced model (tests/decks/tr_drop.toml, 10 ms, first
+    impact 4.7 ms): RK4 and Newmark on the reduced model agree with each other as they do
+    on the full model (peaks within 0.1 %, same first-contact step as the full RK4 run)."""
+    deck = load_deck(ROOT / "tests" / "decks" / "tr_drop.toml").deck
+    model = compile_model(deck)
+    tr = deck.analyses.transient.model_copy(update={"t_end": 0.01})
+    red = {"reduction": Reduction(cutoff=5000.0)}
+    rk_full = solve_transient(model, tr.model_copy(update={"method": "rk4"}))
+    rk_red = solve_transient(model, tr.model_copy(update={"method": "rk4", **red}))
+    nm_red = solve_transient(model, tr.model_copy(update=red))
+    assert rk_red.status == "ok" and rk_red.reduced_dofs > 0
+    assert np.array_equal(rk_red.first_contact, rk_full.first_contact)
+    assert np.allclose(rk_red.peak_force, rk_full.peak_force, rtol=1e-3)  # measured 3e-4
+    assert np.allclose(rk_red.peak_force, nm_red.peak_force, rtol=1e-3)  # measured 5e-4
