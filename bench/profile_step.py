@@ -234,8 +234,10 @@ def profile(name: str, model: Any, opt: Any, hist: Any = None, asmt: Any = None)
     ]
     cfg = cfg._replace(speed_tol=1e30, stride=0, k0=0, t_base=float(st.t[0]), stop_speed=0.0)
     n = 2000 if model.n_dof < 400 else 500
-    # contact forces per step: one per Newton iterate (all passes) and one at the new state
-    per_step = r.newton_iterations / max(r.steps, 1) + 1.0 if len(s) else 0.0
+    # contact forces per step: one per Newton iterate (all passes); Newmark keeps the
+    # converged iterate's forces, Wilson evaluates them once more at t + dt
+    again = 0.0 if sch.theta == 1.0 else 1.0
+    per_step = r.newton_iterations / max(r.steps, 1) + again if len(s) else 0.0
     res: dict[str, float] = {}
     dense = op.inv_t.shape[0] > 0
     rows = [
